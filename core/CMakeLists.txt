@@ -1,0 +1,10 @@
+# mimic_core: kinematic model, calibration, IK, joint limits, capture-file readers, OPTOTRAK timing,
+# latency statistics. No DDS, no MuJoCo (DESIGN section 2).
+file(GLOB_RECURSE mimic_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(mimic_core STATIC ${mimic_core_sources})
+target_include_directories(mimic_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(mimic_core PUBLIC Eigen3::Eigen Ceres::ceres yaml-cpp urdfdom::urdfdom_model
+  PRIVATE tinyxml2::tinyxml2)
+target_compile_definitions(mimic_core PUBLIC
+  MIMIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  MIMIC_SHARED_DATA_DIR="${MIMIC_SHARED_DATA_DIR}")

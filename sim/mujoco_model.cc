@@ -1,0 +1,20 @@
+#include "sim/mujoco_model.h"
+
+#include <array>
+#include <fstream>
+
+namespace mimic {
+
+MjModelPtr LoadMujocoModel(const std::string& path) {
+  if (!std::ifstream(path)) throw MujocoLoadError(path + ": cannot open the model file");
+  std::array<char, 1024> error{};
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, error.data(), static_cast<int>(error.size()));
+  if (!m) throw MujocoLoadError(path + ": MuJoCo could not load the model: " + error.data());
+  return MjModelPtr(m);
+}
+
+std::string DbUrdfPath() { return std::string(MIMIC_SOURCE_DIR) + "/sim/db/db.urdf"; }
+
+MjModelPtr LoadDbMujocoModel() { return LoadMujocoModel(DbUrdfPath()); }
+
+}  // namespace mimic

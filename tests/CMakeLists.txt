@@ -1,0 +1,39 @@
+# Tests mirror the source tree: tests/core/** link mimic_core only (core must test without DDS or
+# MuJoCo); tests/sim/** link mimic_sim; tests/nodes/** and tests/integration/** link the node
+# libraries. Every *_test.cc is one executable; its tests are discovered into ctest.
+include(GoogleTest)
+
+function(mimic_add_tests dir)
+  file(GLOB_RECURSE tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
+  foreach(src ${tests})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE MIMIC_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+  endforeach()
+endfunction()
+
+mimic_add_tests(core mimic_core)
+if(TARGET mimic_sim)
+  mimic_add_tests(sim mimic_sim)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/CMakeLists.txt)
+  add_subdirectory(nodes)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
+  add_subdirectory(integration)
+endif()
+
+# Benchmarks: Google Benchmark programs, run on demand (tools/mimic bench), never by ctest.
+file(GLOB benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_benchmark.cc)
+foreach(src ${benches})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bench)
+  if(TARGET mimic_sim)
+    target_link_libraries(${name} PRIVATE mimic_sim benchmark::benchmark)
+  else()
+    target_link_libraries(${name} PRIVATE mimic_core benchmark::benchmark)
+  endif()
+endforeach()
