@@ -1,0 +1,16 @@
+# Command-line tools: every tools/<name>.cc is an executable mimic-<name> (underscores become
+# dashes), linked with every mimic library this build has.
+file(GLOB tool_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+set(tool_libs mimic_core)
+foreach(lib mimic_sim mimic_nodes)
+  if(TARGET ${lib})
+    list(APPEND tool_libs ${lib})
+  endif()
+endforeach()
+foreach(src ${tool_sources})
+  get_filename_component(stem ${src} NAME_WE)
+  string(REPLACE "_" "-" exe "mimic-${stem}")
+  add_executable(${exe} ${src})
+  target_link_libraries(${exe} PRIVATE ${tool_libs})
+  set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endforeach()
