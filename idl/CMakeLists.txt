@@ -1,0 +1,27 @@
+# mimic_idl: the DDS message types of DESIGN section 7, compiled from idl/*.idl by fastddsgen at
+# build time. The generated code lives in the build tree (<build>/idl/gen/idl/), never in git; code
+# includes it as "idl/<name>PubSubTypes.h".
+find_program(MIMIC_FASTDDSGEN fastddsgen REQUIRED)
+
+set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen/idl)
+file(GLOB idl_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.idl)
+set(generated)
+foreach(idl ${idl_files})
+  get_filename_component(stem ${idl} NAME_WE)
+  set(outputs ${gen_dir}/${stem}.h ${gen_dir}/${stem}.cxx
+              ${gen_dir}/${stem}PubSubTypes.h ${gen_dir}/${stem}PubSubTypes.cxx)
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
+    COMMAND ${MIMIC_FASTDDSGEN} -replace -d ${gen_dir} -I ${CMAKE_CURRENT_SOURCE_DIR} ${idl}
+    DEPENDS ${idl} ${CMAKE_CURRENT_SOURCE_DIR}/stamps.idl
+    COMMENT "fastddsgen ${stem}.idl"
+    VERBATIM)
+  list(APPEND generated ${outputs})
+endforeach()
+
+# Generated code is not ours to keep warning-free; mimic's own code includes it as a system header.
+set_source_files_properties(${generated} PROPERTIES COMPILE_OPTIONS "-w")
+add_library(mimic_idl STATIC ${generated})
+target_include_directories(mimic_idl SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen)
+target_link_libraries(mimic_idl PUBLIC fastrtps fastcdr)
