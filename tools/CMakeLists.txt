@@ -14,3 +14,13 @@ foreach(src ${tool_sources})
   target_link_libraries(${exe} PRIVATE ${tool_libs})
   set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()
+
+# The bundled default clip: the synthetic performer's trials, generated at build time.
+set(MIMIC_SYNTHETIC_DIR ${CMAKE_BINARY_DIR}/data/synthetic)
+set(synthetic_outputs ${MIMIC_SYNTHETIC_DIR}/zero.c3d ${MIMIC_SYNTHETIC_DIR}/tpose.c3d
+    ${MIMIC_SYNTHETIC_DIR}/rom.c3d ${MIMIC_SYNTHETIC_DIR}/dance.c3d ${MIMIC_SYNTHETIC_DIR}/truth.yaml)
+add_custom_command(OUTPUT ${synthetic_outputs}
+  COMMAND mimic-synth --out ${MIMIC_SYNTHETIC_DIR}
+  DEPENDS mimic-synth ${CMAKE_SOURCE_DIR}/sim/db/db.urdf ${CMAKE_SOURCE_DIR}/sim/db/limits.yaml
+  COMMENT "Generating the synthetic performer's trials in ${MIMIC_SYNTHETIC_DIR}")
+add_custom_target(synthetic_data ALL DEPENDS ${synthetic_outputs})

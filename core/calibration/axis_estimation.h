@@ -1,0 +1,53 @@
+#pragma once
+/// Joint-axis locations from a range-of-motion trial (paper Section 4).
+///
+/// Six chain problems (head, torso, left/right arm, left/right leg). In every frame the chain's
+/// parent part (torso or pelvis) is placed by Arun's fit of its markers (Eigen::umeyama, no
+/// scaling); the unknowns are the two free location coordinates of each of the chain's
+/// mocap-driven axes (Eq. 8) and the chain's joint angles in every frame, bounded by the human
+/// limits. Solved with Ceres: one residual block per visible marker per frame, analytic Jacobians
+/// from the kinematics core computed once per evaluation point for all frames (an
+/// EvaluationCallback), and a Schur solver that eliminates the per-frame angle blocks. Wrist and eye
+/// axes are not estimated (not mocap-driven); their markers ride on the part they are attached to.
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/calibration/zero_configuration.h"
+#include "core/model/performer_model.h"
+
+namespace mimic {
+
+/// Options of the axis estimation, each validated by EstimateAxisLocations.
+struct AxisEstimationOptions {
+  bool symmetric = false;            ///< left and right axis locations mirror each other (one set of unknowns)
+  double robust_loss = 0.0;          ///< > 0: Huber loss on each marker residual with this scale (m)
+  int max_iterations = 100;          ///< Ceres iterations per chain problem
+  int num_threads = 2;               ///< chain problems solved at once
+  int frame_step = 1;                ///< use every n-th ROM frame
+  double min_joint_range_deg = 5.0;  ///< a joint that moves less is reported (its axis is poorly determined)
+  double min_chain_motion = 0.01;    ///< (m) a chain whose markers move less relative to its parent never moved
+  std::function<void(const std::string&)> progress;  ///< called with a line per chain as it finishes
+};
+
+/// What the estimation reports.
+struct AxisEstimationResult {
+  std::map<std::string, ChainReport> chains;  ///< by ChainName (symmetric pairs report both)
+  std::vector<std::string> warnings;
+  std::string summary;                         ///< one line per problem: iterations, cost, time
+};
+
+/// Estimates the axis locations of `model`'s mocap joints from frames [first, last] (0-based, inclusive)
+/// of `rom`, whose markers are `markers` (the same set as the zero trial's). The model's current
+/// axis locations are the starting point; the result is written into `model`. theta_ref is the
+/// reference pose of the zero trial (its waist angles must be 0). Throws CalibrationError naming the
+/// trial, chain or joint: a chain that never moves (its axes are unobservable), too few usable
+/// frames, bad options.
+AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConfiguration& zero,
+                                           const LabelledMarkers& markers, const Eigen::VectorXd& theta_ref,
+                                           const MarkerTrial& rom, int first, int last,
+                                           const AxisEstimationOptions& options = {});
+
+}  // namespace mimic

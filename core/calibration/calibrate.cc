@@ -1,0 +1,161 @@
+#include "core/calibration/calibrate.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/kinematics/forward_kinematics.h"
+#include "core/model/reference_pose.h"
+
+namespace mimic {
+namespace {
+
+constexpr double kDbShoulderToFloor = 1.51;  // m: DB's B above the floor at zero configuration
+constexpr double kMarkerAboveFloor = 0.05;   // m: foot markers stand about this high
+
+Eigen::VectorXd LoadPose(const KinematicModel& model, const std::string& pose) {
+  try {
+    return ReferencePose(model, pose);
+  } catch (const std::invalid_argument& e) {
+    throw CalibrationError(e.what());
+  }
+}
+
+FrameWindow ReferenceWindow(const MarkerTrial& trial, const LabelledMarkers& markers, const CalibrationOptions& o) {
+  if (o.zero_first < 0 && o.zero_last < 0) {
+    return FindReferenceWindow(trial, markers, o.reference_pose, o.min_reference_seconds);
+  }
+  FrameWindow w;
+  w.first = o.zero_first;
+  w.last = o.zero_last < 0 ? trial.num_frames() - 1 : o.zero_last;
+  if (w.first < 0 || w.last >= trial.num_frames() || w.first > w.last) {
+    throw CalibrationError(trial.source + ": reference frames " + std::to_string(trial.first_frame + w.first) + "-" +
+                           std::to_string(trial.first_frame + w.last) + " are outside the trial (" +
+                           std::to_string(trial.first_frame) + "-" +
+                           std::to_string(trial.first_frame + trial.num_frames() - 1) + ")");
+  }
+  const std::string problem = ReferencePoseProblem(trial, markers, w.first, w.last, o.reference_pose);
+  if (!problem.empty()) {
+    throw CalibrationError(trial.source + ": reference frames " + std::to_string(trial.first_frame + w.first) + "-" +
+                           std::to_string(trial.first_frame + w.last) + " are not the '" + o.reference_pose +
+                           "' pose: " + problem);
+  }
+  return w;
+}
+
+void Log(const CalibrationOptions& o, const std::string& line) {
+  if (o.log) o.log(line);
+}
+
+}  // namespace
+
+void ScaleDbAxesToPerformer(KinematicModel& model, const ZeroConfiguration& zero, const LabelledMarkers& markers) {
+  // the performer's shoulder height above the foot markers against DB's
+  double feet = 0.0;
+  int n = 0;
+  for (int i = 0; i < markers.size(); ++i) {
+    if (zero.seen[i] && (markers.parts[i] == BodyPart::kLeftFoot || markers.parts[i] == BodyPart::kRightFoot)) {
+      feet += zero.p_ref_B[i].z();
+      ++n;
+    }
+  }
+  const double scale = n ? (-feet / n) / (kDbShoulderToFloor - kMarkerAboveFloor) : 1.0;
+  for (int j = 0; j < model.num_joints(); ++j) model.SetAxisPoint(j, scale * model.joint(j).q_B);
+}
+
+PerformerModel Calibrate(const KinematicModel& db, const MarkerTrial& zero_trial, const LabelledMarkers& markers,
+                         const MarkerTrial& rom_trial, const LabelledMarkers& rom_markers, const CalibrationOptions& o) {
+  if (rom_markers.names != markers.names || rom_markers.parts != markers.parts) {
+    throw CalibrationError(rom_trial.source + ": its markers are not those of the reference trial " + zero_trial.source);
+  }
+  const Eigen::VectorXd theta_ref = LoadPose(db, o.reference_pose);
+
+  // Section 3: the reference window, B, and the markers in B
+  const FrameWindow window = ReferenceWindow(zero_trial, markers, o);
+  Log(o, "reference: " + zero_trial.source + " frames " + std::to_string(zero_trial.first_frame + window.first) + "-" +
+             std::to_string(zero_trial.first_frame + window.last) + (window.automatic ? " (stillest '" + o.reference_pose + "' window)" : ""));
+  const ZeroConfiguration zero = MeasureZeroConfiguration(zero_trial, markers, window);
+  for (const std::string& w : zero.warnings) Log(o, "warning: " + w);
+
+  // Section 4: axis locations, starting from DB scaled to the performer
+  PerformerModel model;
+  model.name = "performer";
+  model.kinematics = db;
+  ScaleDbAxesToPerformer(model.kinematics, zero, markers);
+  const int first = o.rom_first < 0 ? 0 : o.rom_first;
+  const int last = o.rom_last < 0 ? rom_trial.num_frames() - 1 : o.rom_last;
+  AxisEstimationOptions axes = o.axes;
+  if (!axes.progress) axes.progress = o.log;
+  const AxisEstimationResult r = EstimateAxisLocations(model.kinematics, zero, rom_markers, theta_ref, rom_trial, first, last, axes);
+  for (const std::string& w : r.warnings) Log(o, "warning: " + w);
+
+  // Eq. 7 with the estimated axes
+  const std::vector<Eigen::Vector3d> y = SetPartFramesAndLocalCoordinates(model.kinematics, zero, markers, theta_ref);
+  for (int i = 0; i < markers.size(); ++i) {
+    if (zero.seen[i]) model.markers.push_back({markers.names[i], markers.parts[i], y[i]});
+  }
+  model.chains = r.chains;
+  model.solver_report = r.summary;
+  model.X_world_B_zero = zero.X_world_B;
+  model.source.zero_file = zero_trial.source;
+  model.source.zero_first = zero_trial.first_frame + window.first;
+  model.source.zero_last = zero_trial.first_frame + window.last;
+  model.source.reference_pose = o.reference_pose;
+  model.source.rom_file = rom_trial.source;
+  model.source.rom_first = rom_trial.first_frame + first;
+  model.source.rom_last = rom_trial.first_frame + last;
+  model.source.markerset = o.markerset;
+  return model;
+}
+
+PerformerModel ReuseModel(const PerformerModel& previous, const MarkerTrial& zero_trial, const LabelledMarkers& markers,
+                          const CalibrationOptions& o) {
+  const Eigen::VectorXd theta_ref = LoadPose(previous.kinematics, o.reference_pose);
+  const FrameWindow window = ReferenceWindow(zero_trial, markers, o);
+  const ZeroConfiguration zero = MeasureZeroConfiguration(zero_trial, markers, window);
+  for (const std::string& w : zero.warnings) Log(o, "warning: " + w);
+  PerformerModel model = previous;
+  model.markers.clear();
+  const std::vector<Eigen::Vector3d> y = SetPartFramesAndLocalCoordinates(model.kinematics, zero, markers, theta_ref);
+  for (int i = 0; i < markers.size(); ++i) {
+    if (zero.seen[i]) model.markers.push_back({markers.names[i], markers.parts[i], y[i]});
+  }
+  model.X_world_B_zero = zero.X_world_B;
+  model.source.reused_model = previous.source.zero_file.empty() ? previous.name : previous.source.zero_file;
+  model.source.zero_file = zero_trial.source;
+  model.source.zero_first = zero_trial.first_frame + window.first;
+  model.source.zero_last = zero_trial.first_frame + window.last;
+  model.source.reference_pose = o.reference_pose;
+  if (!o.markerset.empty()) model.source.markerset = o.markerset;
+  return model;
+}
+
+LabelledMarkers LabelsFromModel(const PerformerModel& model, const MarkerTrial& trial, const std::string& left,
+                                const std::string& right) {
+  LabelledMarkers out;
+  for (const ModelMarker& m : model.markers) {
+    out.names.push_back(m.name);
+    out.parts.push_back(m.part);
+    int col = -1;
+    for (int c = 0; c < trial.num_markers(); ++c) {
+      const std::string& l = trial.labels[c];
+      const size_t colon = l.rfind(':');
+      if (l == m.name || (colon != std::string::npos && l.substr(colon + 1) == m.name)) col = c;
+    }
+    out.columns.push_back(col);
+    if (m.name == left) out.left_shoulder = out.size() - 1;
+    if (m.name == right) out.right_shoulder = out.size() - 1;
+  }
+  return out;
+}
+
+LabelledMarkers LabelsFromMarkerSet(const MarkerSet& set, const MarkerMapping& mapping) {
+  LabelledMarkers out;
+  out.names = set.markers;
+  out.parts = set.marker_parts;
+  out.columns = mapping.marker_column;
+  out.left_shoulder = set.left_shoulder;
+  out.right_shoulder = set.right_shoulder;
+  return out;
+}
+
+}  // namespace mimic

@@ -1,0 +1,51 @@
+#pragma once
+/// Building a performer model (paper Sections 3-5): zero configuration from a reference trial,
+/// joint-axis locations from a range-of-motion trial, or re-use of an earlier model's axes.
+
+#include <functional>
+#include <string>
+
+#include "core/calibration/axis_estimation.h"
+#include "core/calibration/zero_configuration.h"
+#include "core/markerset/marker_set.h"
+#include "core/model/performer_model.h"
+
+namespace mimic {
+
+/// Options of a calibration, validated by Calibrate.
+struct CalibrationOptions {
+  std::string reference_pose = "zero";  ///< "zero", "tpose", "apose" or a YAML file of joint angles
+  int zero_first = -1, zero_last = -1;  ///< reference frames (0-based, inclusive); -1: found automatically
+  int rom_first = -1, rom_last = -1;    ///< ROM frames (0-based, inclusive); -1: the whole trial
+  double min_reference_seconds = 0.5;   ///< the automatic reference window is at least this long
+  AxisEstimationOptions axes;           ///< Section 4 options
+  std::string markerset;                ///< recorded in the model
+  std::function<void(const std::string&)> log;  ///< progress and warnings, a line at a time
+};
+
+/// Initial axis locations for a performer: DB's, scaled to the performer's size as the reference
+/// trial shows it (shoulder markers above the feet) and moved into the performer's B.
+void ScaleDbAxesToPerformer(KinematicModel& model, const ZeroConfiguration& zero, const LabelledMarkers& markers);
+
+/// Builds a performer model from a reference (zero) trial and a range-of-motion trial (they may be
+/// the same trial), each with its columns for the same markers (names and parts must agree). `db`
+/// gives the structure and limits. Throws CalibrationError naming the trial, frames, chain or joint
+/// and the problem.
+PerformerModel Calibrate(const KinematicModel& db, const MarkerTrial& zero_trial, const LabelledMarkers& zero_markers,
+                         const MarkerTrial& rom_trial, const LabelledMarkers& rom_markers,
+                         const CalibrationOptions& options);
+
+/// Section 5: a new reference trial only; the axis locations of `previous` are kept, the part
+/// frames and marker coordinates are measured anew.
+PerformerModel ReuseModel(const PerformerModel& previous, const MarkerTrial& zero_trial,
+                          const LabelledMarkers& markers, const CalibrationOptions& options);
+
+/// The labelled markers of `model` for a trial whose columns carry the model's marker names
+/// (exactly or after a subject prefix "name:"); shoulders named `left` and `right`.
+LabelledMarkers LabelsFromModel(const PerformerModel& model, const MarkerTrial& trial,
+                                const std::string& left_shoulder, const std::string& right_shoulder);
+
+/// The labelled markers of a marker set matched to a trial (markers the trial lacks get column -1).
+LabelledMarkers LabelsFromMarkerSet(const MarkerSet& set, const MarkerMapping& mapping);
+
+}  // namespace mimic
