@@ -127,8 +127,8 @@ void ParseParts(const YAML::Node& parts, const Reporter& report, MarkerSet& set)
                                                 (list.size() == 1 ? "" : "s") + " (" + Join(names) +
                                                 ")";
     set.warnings.push_back(report.Warning(
-        field, what + ": Arun's fit needs at least " + std::to_string(kMinMarkersForFit) +
-                   " markers, so this part's pose cannot be fitted from its own markers"));
+        field, what + ": fewer than " + std::to_string(kMinMarkersForFit) +
+                   ", so Arun's fit of this part's pose is impossible"));
   }
 }
 
