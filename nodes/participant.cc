@@ -1,0 +1,86 @@
+#include "nodes/participant.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <mutex>
+#include <set>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+
+namespace mimic::nodes {
+
+using eprosima::fastdds::dds::DomainParticipantFactory;
+using eprosima::fastdds::dds::DomainParticipantQos;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+std::string DefaultQosFile() { return std::string(MIMIC_SOURCE_DIR) + "/nodes/qos/mimic_qos.xml"; }
+
+std::string LoadQosProfiles(const std::string& path) {
+  std::string file = path;
+  if (file.empty()) {
+    const char* env = std::getenv("MIMIC_QOS_FILE");
+    file = env && *env ? env : DefaultQosFile();
+  }
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (loaded.count(file)) return file;
+  if (!std::ifstream(file)) throw DdsError(file + ": cannot open the QoS profiles file");
+  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(file + ": Fast DDS rejected the QoS profiles file (its log above says where)");
+  }
+  loaded.insert(file);
+  return file;
+}
+
+std::string ParticipantProfile(const std::string& transport) {
+  if (transport == "shm") return "mimic.shm";
+  if (transport == "udp") return "mimic.udp";
+  throw DdsError("transport '" + transport + "': expected shm or udp");
+}
+
+Participant::Participant(const ParticipantOptions& options) : options_(options) {
+  const std::string file = LoadQosProfiles(options.qos_file);
+  const std::string profile = ParticipantProfile(options.transport);
+  if (options.domain < 0 || options.domain > 232) {
+    throw DdsError("domain " + std::to_string(options.domain) + ": expected 0-232");
+  }
+  auto* factory = DomainParticipantFactory::get_instance();
+  DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(file + ": no participant profile '" + profile + "'");
+  }
+  qos.name(options.name);  // a label for DDS tools, not a QoS policy
+  participant_ = factory->create_participant(static_cast<eprosima::fastdds::dds::DomainId_t>(options.domain), qos);
+  if (!participant_) {
+    throw DdsError("profile '" + profile + "' of " + file + ": cannot create a participant on domain " +
+                   std::to_string(options.domain));
+  }
+  publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw DdsError("domain " + std::to_string(options.domain) + ": cannot create a publisher or subscriber");
+  }
+}
+
+Participant::~Participant() {
+  participant_->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+eprosima::fastdds::dds::Topic* Participant::CreateTopic(const std::string& name,
+                                                        eprosima::fastdds::dds::TypeSupport type) {
+  const std::string type_name = type.get_type_name();
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("topic " + name + ": cannot register type " + type_name);
+  }
+  auto* topic = participant_->create_topic(name, type_name, eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+  if (!topic) throw DdsError("topic " + name + ": cannot create it with type " + type_name);
+  topics_[name] = topic;
+  return topic;
+}
+
+}  // namespace mimic::nodes

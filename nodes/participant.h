@@ -1,0 +1,75 @@
+#pragma once
+/// A Fast DDS domain participant made from a named profile of nodes/qos/mimic_qos.xml, with one
+/// publisher, one subscriber and the topics of topics.h.
+
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+namespace mimic::nodes {
+
+/// A DDS set-up failure; the message names the file, profile, topic or domain and the problem.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// nodes/qos/mimic_qos.xml of this source tree.
+std::string DefaultQosFile();
+
+/// Loads the QoS profiles file into Fast DDS (each path once per process) and returns the path
+/// loaded. An empty `path` means $MIMIC_QOS_FILE if set, else DefaultQosFile(). Throws DdsError
+/// naming the file when it is missing or Fast DDS rejects it.
+std::string LoadQosProfiles(const std::string& path = "");
+
+/// The participant profile of a transport: "shm" -> "mimic.shm" (one host), "udp" -> "mimic.udp"
+/// (across hosts). Throws DdsError for another name.
+std::string ParticipantProfile(const std::string& transport);
+
+struct ParticipantOptions {
+  std::string transport = "shm";  ///< "shm" or "udp" (ParticipantProfile)
+  int domain = 0;                 ///< DDS domain id, 0-232; processes talk only within one domain
+  std::string qos_file;           ///< QoS profiles file; empty: LoadQosProfiles' default
+  std::string name = "mimic";     ///< participant name (shown by DDS tools)
+};
+
+class Participant {
+ public:
+  /// Loads the QoS file, creates the participant from the transport's profile on `domain`, and its
+  /// publisher and subscriber. Throws DdsError naming what failed.
+  explicit Participant(const ParticipantOptions& options);
+  /// Deletes every entity it contains (writers and readers must already be gone, see endpoint.h).
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  const ParticipantOptions& options() const { return options_; }
+
+  /// The topic `T` of topics.h, created (and its type registered) on first use.
+  template <class T>
+  eprosima::fastdds::dds::Topic* topic() {
+    auto it = topics_.find(T::kName);
+    if (it != topics_.end()) return it->second;
+    return CreateTopic(T::kName, eprosima::fastdds::dds::TypeSupport(new typename T::PubSubType()));
+  }
+
+ private:
+  eprosima::fastdds::dds::Topic* CreateTopic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
+
+  ParticipantOptions options_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+}  // namespace mimic::nodes

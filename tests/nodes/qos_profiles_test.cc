@@ -1,0 +1,126 @@
+// nodes/qos/mimic_qos.xml: it loads, and every profile says what nodes/README.md promises.
+#include <cstdio>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include "nodes/participant.h"
+#include "nodes/topics.h"
+
+namespace mimic::nodes {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+constexpr int kDomain = 40;
+constexpr int64_t kDeadlineNs = 100'000'000;
+constexpr int64_t kLeaseNs = 1'000'000'000;
+
+int64_t Ns(const eprosima::fastrtps::Duration_t& d) {
+  return static_cast<int64_t>(d.seconds) * 1'000'000'000 + d.nanosec;
+}
+
+dds::DataWriterQos WriterQos(Participant& p, const char* profile) {
+  dds::DataWriterQos qos;
+  EXPECT_EQ(p.publisher()->get_datawriter_qos_from_profile(profile, qos), ReturnCode_t::RETCODE_OK) << profile;
+  return qos;
+}
+dds::DataReaderQos ReaderQos(Participant& p, const char* profile) {
+  dds::DataReaderQos qos;
+  EXPECT_EQ(p.subscriber()->get_datareader_qos_from_profile(profile, qos), ReturnCode_t::RETCODE_OK) << profile;
+  return qos;
+}
+
+TEST(QosProfiles, ParticipantsUseSharedMemoryOrUdpOnly) {
+  LoadQosProfiles();
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos shm, udp;
+  ASSERT_EQ(factory->get_participant_qos_from_profile(ParticipantProfile("shm"), shm), ReturnCode_t::RETCODE_OK);
+  ASSERT_EQ(factory->get_participant_qos_from_profile(ParticipantProfile("udp"), udp), ReturnCode_t::RETCODE_OK);
+  EXPECT_FALSE(shm.transport().use_builtin_transports);
+  ASSERT_EQ(shm.transport().user_transports.size(), 1u);
+  EXPECT_NE(dynamic_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(
+                shm.transport().user_transports[0].get()),
+            nullptr);
+  EXPECT_FALSE(udp.transport().use_builtin_transports);
+  ASSERT_EQ(udp.transport().user_transports.size(), 1u);
+  EXPECT_NE(dynamic_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(udp.transport().user_transports[0].get()),
+            nullptr);
+  EXPECT_THROW(ParticipantProfile("tcp"), DdsError);
+}
+
+TEST(QosProfiles, StreamsAreBestEffortKeepLastOneWithDeadlineAndLiveliness) {
+  Participant p({"shm", kDomain, "", "qos-test"});
+  for (const char* profile : {MarkersTopic::kWriterProfile, BodyPoseTopic::kWriterProfile,
+                              JointCommandTopic::kWriterProfile, PlantStateTopic::kWriterProfile}) {
+    const dds::DataWriterQos w = WriterQos(p, profile);
+    EXPECT_EQ(w.reliability().kind, dds::BEST_EFFORT_RELIABILITY_QOS) << profile;
+    EXPECT_EQ(w.durability().kind, dds::VOLATILE_DURABILITY_QOS);
+    EXPECT_EQ(w.history().kind, dds::KEEP_LAST_HISTORY_QOS);
+    EXPECT_EQ(w.history().depth, 1);
+    EXPECT_EQ(Ns(w.deadline().period), kDeadlineNs);
+    EXPECT_EQ(w.liveliness().kind, dds::AUTOMATIC_LIVELINESS_QOS);
+    EXPECT_EQ(Ns(w.liveliness().lease_duration), kLeaseNs);
+    EXPECT_LT(Ns(w.liveliness().announcement_period), kLeaseNs);
+    EXPECT_EQ(w.data_sharing().kind(), dds::AUTO);
+  }
+  for (const char* profile : {MarkersTopic::kReaderProfile, BodyPoseTopic::kReaderProfile,
+                              JointCommandTopic::kReaderProfile, PlantStateTopic::kReaderProfile}) {
+    const dds::DataReaderQos r = ReaderQos(p, profile);
+    EXPECT_EQ(r.reliability().kind, dds::BEST_EFFORT_RELIABILITY_QOS) << profile;
+    EXPECT_EQ(r.history().kind, dds::KEEP_LAST_HISTORY_QOS);
+    EXPECT_EQ(r.history().depth, 1);
+    EXPECT_EQ(Ns(r.deadline().period), kDeadlineNs);  // = offered: compatible, and noticed within 100 ms
+    EXPECT_EQ(r.liveliness().kind, dds::AUTOMATIC_LIVELINESS_QOS);
+    EXPECT_EQ(Ns(r.liveliness().lease_duration), kLeaseNs);
+    EXPECT_EQ(r.data_sharing().kind(), dds::AUTO);
+  }
+}
+
+TEST(QosProfiles, LatencyIsReliableKeepLastNAndModelIsTransientLocal) {
+  Participant p({"shm", kDomain + 1, "", "qos-test"});
+  const dds::DataWriterQos lw = WriterQos(p, LatencyTopic::kWriterProfile);
+  const dds::DataReaderQos lr = ReaderQos(p, LatencyTopic::kReaderProfile);
+  EXPECT_EQ(lw.reliability().kind, dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(lr.reliability().kind, dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(lw.history().kind, dds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(lw.history().depth, 256);
+  EXPECT_EQ(lr.history().depth, 256);
+
+  const dds::DataWriterQos mw = WriterQos(p, ModelTopic::kWriterProfile);
+  const dds::DataReaderQos mr = ReaderQos(p, ModelTopic::kReaderProfile);
+  EXPECT_EQ(mw.reliability().kind, dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(mw.durability().kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(mr.durability().kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(mw.history().kind, dds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(mw.history().depth, 1);
+}
+
+TEST(QosProfiles, MissingOrBrokenFileIsAnErrorNamingIt) {
+  try {
+    LoadQosProfiles("/nonexistent/qos.xml");
+    FAIL() << "no error";
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/qos.xml"), std::string::npos) << e.what();
+  }
+  const std::string broken = testing::TempDir() + "/broken_qos.xml";
+  std::ofstream(broken) << "<dds><profiles><participant profile_name=\"x\"><rtps><bogus>";
+  try {
+    LoadQosProfiles(broken);
+    FAIL() << "no error";
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find(broken), std::string::npos) << e.what();
+  }
+  std::remove(broken.c_str());
+}
+
+}  // namespace
+}  // namespace mimic::nodes
