@@ -1,0 +1,45 @@
+#pragma once
+/// Reading OpenSim / Motion Analysis TRC marker files ("PathFileType 4", tab-separated text) into
+/// a MarkerTrial.
+///
+/// Layout: line 1 "PathFileType <n> (X/Y/Z) <name>"; line 2 header keys (DataRate, CameraRate,
+/// NumFrames, NumMarkers, Units, OrigDataRate, OrigDataStartFrame, OrigNumFrames), line 3 their
+/// values (separated by tabs or blanks, in any number); line 4 "Frame#", "Time" and one label per
+/// marker (tab-separated, blank cells between them); line 5 the X1 Y1 Z1 ... column names; then
+/// one row per frame: frame number, time, X Y Z per marker. Blank cells (two tabs in a row, or a
+/// row that ends early) are a marker not seen and give NaN; trailing tabs are ignored.
+///
+/// Coordinates are converted from Units (mm, cm or m; mm assumed, with a warning, when absent)
+/// to metres. Problems that leave the data usable are warnings in MarkerTrial::warnings: frame
+/// numbers that disagree with NumFrames or are not consecutive, a label count that disagrees with
+/// NumMarkers, unparsable cells (read as missing), rows with extra cells.
+
+#include <string>
+#include <string_view>
+
+#include "core/capture/marker_trial.h"
+
+namespace mimic {
+
+/// Options of the TRC reader.
+struct TrcOptions {
+  /// The file is Y-up (OpenSim's convention: x forward, y up, z to the subject's right): rotate it
+  /// into mimic's z-up world (x forward, y left, z up) by +90 degrees about x,
+  /// p_world = R * p_file with R = [1 0 0; 0 0 -1; 0 1 0], i.e. (x, y, z) -> (x, -z, y), a proper
+  /// rotation (det R = +1). False: keep the file's axes.
+  bool y_up_to_z_up = false;
+};
+
+/// The rotation applied by TrcOptions::y_up_to_z_up: R_world_file for a Y-up file.
+Eigen::Matrix3d YUpToZUpRotation();
+
+/// Reads the TRC file at `path`. Throws CaptureFileError ("<path>: <line or header>: <problem>")
+/// when the file cannot be opened, the first line is not a PathFileType line, the header lines or
+/// the label line are missing, there is no usable DataRate (or CameraRate), or Units is not mm,
+/// cm or m.
+MarkerTrial ReadTrc(const std::string& path, const TrcOptions& options = {});
+
+/// Reads TRC text held in memory; `source` names it in messages. Throws as ReadTrc does.
+MarkerTrial ReadTrcText(std::string_view text, std::string source, const TrcOptions& options = {});
+
+}  // namespace mimic
