@@ -185,6 +185,13 @@ int main(int argc, char** argv) {
     }
     model.name = std::filesystem::path(out).stem().string();
     PrintTable(model);
+    const mimic::SegmentLengths seg = mimic::MeasureSegments(model.kinematics);
+    std::printf("\nSegments (m, between joint centres)    left    right\n");
+    std::printf("  upper arm (shoulder-elbow)         %6.3f  %6.3f\n", seg.upper_arm[0], seg.upper_arm[1]);
+    std::printf("  forearm (elbow-wrist markers)      %6.3f  %6.3f\n", seg.forearm[0], seg.forearm[1]);
+    std::printf("  thigh (hip-knee)                   %6.3f  %6.3f\n", seg.thigh[0], seg.thigh[1]);
+    std::printf("  shank (knee-ankle)                 %6.3f  %6.3f\n", seg.shank[0], seg.shank[1]);
+    std::printf("  shoulder width %.3f, hip width %.3f\n", seg.shoulder_width, seg.hip_width);
     mimic::SavePerformerModel(model, out);
     if (urdf.empty()) urdf = (std::filesystem::path(out).replace_extension(".urdf")).string();
     mimic::WritePerformerUrdf(model, std::string(MIMIC_SOURCE_DIR) + "/sim/db/db.urdf", urdf);

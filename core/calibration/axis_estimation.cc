@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <mutex>
 #include <sstream>
@@ -50,6 +52,28 @@ struct FrameObs {
 };
 
 class ChainProblem;
+
+// Weak prior of the axis parameters toward their starting values: (a - a0) / sigma.
+class AxisPrior : public ceres::CostFunction {
+ public:
+  AxisPrior(std::vector<double> a0, double sigma) : a0_(std::move(a0)), sigma_(sigma) {
+    set_num_residuals(static_cast<int>(a0_.size()));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(a0_.size()));
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const int n = static_cast<int>(a0_.size());
+    for (int i = 0; i < n; ++i) residuals[i] = (parameters[0][i] - a0_[i]) / sigma_;
+    if (jacobians && jacobians[0]) {
+      for (int i = 0; i < n * n; ++i) jacobians[0][i] = 0.0;
+      for (int i = 0; i < n; ++i) jacobians[0][i * n + i] = 1.0 / sigma_;
+    }
+    return true;
+  }
+
+ private:
+  std::vector<double> a0_;
+  double sigma_;
+};
 
 // One marker in one frame: residual and Jacobian blocks read from the problem's cache.
 class MarkerResidual : public ceres::CostFunction {
@@ -210,6 +234,17 @@ class ChainProblem : public ceres::EvaluationCallback {
     auto* ordering = new ceres::ParameterBlockOrdering;
     problem.AddParameterBlock(axis_.data(), 2 * n_theta_);
     ordering->AddElementToGroup(axis_.data(), 1);
+    if (opt.axis_prior_sigma > 0) {
+      double marker_sigma = opt.marker_sigma;
+      if (marker_sigma == 0.0) {
+        PrepareForEvaluation(false, true);
+        marker_sigma = 0.0;
+        for (size_t s = 0; s < sides_.size(); ++s) marker_sigma = std::max(marker_sigma, Rms(static_cast<int>(s)));
+        marker_sigma = std::max(marker_sigma, 1e-5);
+        evaluated_ = false;
+      }
+      problem.AddResidualBlock(new AxisPrior(axis_, opt.axis_prior_sigma / marker_sigma), nullptr, axis_.data());
+    }
     for (const FrameObs& o : frames_) {
       double* theta = &theta_[o.theta_offset];
       problem.AddParameterBlock(theta, n_theta_);
@@ -217,8 +252,8 @@ class ChainProblem : public ceres::EvaluationCallback {
       const Side& side = sides_[o.side];
       for (int k = 0; k < n_theta_; ++k) {
         const Joint& j = model_.joint(side.joints[k]);
-        problem.SetParameterLowerBound(theta, k, j.human_lower);
-        problem.SetParameterUpperBound(theta, k, j.human_upper);
+        problem.SetParameterLowerBound(theta, k, j.human_lower - margin_);
+        problem.SetParameterUpperBound(theta, k, j.human_upper + margin_);
       }
       for (size_t m = 0; m < o.markers.size(); ++m) {
         ceres::LossFunction* loss = opt.robust_loss > 0 ? new ceres::HuberLoss(opt.robust_loss) : nullptr;
@@ -231,8 +266,8 @@ class ChainProblem : public ceres::EvaluationCallback {
     so.linear_solver_ordering.reset(ordering);
     so.max_num_iterations = opt.max_iterations;
     so.num_threads = 1;
-    so.function_tolerance = 1e-10;
-    so.parameter_tolerance = 1e-10;
+    so.function_tolerance = 1e-8;
+    so.parameter_tolerance = 1e-9;
     so.gradient_tolerance = 1e-12;
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
@@ -408,7 +443,7 @@ class ChainProblem : public ceres::EvaluationCallback {
   void Clamp(int s, Eigen::VectorXd& x) const {
     for (int k = 0; k < n_theta_; ++k) {
       const Joint& j = model_.joint(sides_[s].joints[k]);
-      x[k] = std::clamp(x[k], j.human_lower, j.human_upper);
+      x[k] = std::clamp(x[k], j.human_lower - margin_, j.human_upper + margin_);
     }
   }
 
@@ -430,6 +465,9 @@ class ChainProblem : public ceres::EvaluationCallback {
   Eigen::VectorXd p_;
   Eigen::MatrixXd J_;
   bool evaluated_ = false;
+
+ public:
+  double margin_ = 0.0;  // rad, widening of the human limits
 };
 
 MarkerResidual::MarkerResidual(const ChainProblem* problem, int slot, int n_theta, int n_axis)
@@ -464,6 +502,9 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
   if (opt.num_threads < 1) throw CalibrationError("axis estimation: num_threads must be at least 1");
   if (opt.max_iterations < 1) throw CalibrationError("axis estimation: max_iterations must be at least 1");
   if (opt.robust_loss < 0) throw CalibrationError("axis estimation: robust_loss must not be negative");
+  if (opt.axis_prior_sigma < 0) throw CalibrationError("axis estimation: axis_prior_sigma must not be negative");
+  if (opt.limit_margin_deg < 0) throw CalibrationError("axis estimation: limit_margin_deg must not be negative");
+  if (opt.marker_sigma < 0) throw CalibrationError("axis estimation: marker_sigma must not be negative");
   if (theta_ref.size() != model.num_joints()) throw CalibrationError("axis estimation: reference pose has the wrong size");
   for (const ChainStep& s : model.PathToPart(BodyPart::kPelvis)) {
     if (theta_ref[s.joint] != 0.0) {
@@ -481,13 +522,25 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
     for (int j : model.ChainJoints(c)) {
       if (model.joint(j).mocap) s.joints.push_back(j);
     }
+    // parts reached from the parent through mocap joints only (not the hands, behind the wrists)
+    auto driven = [&](BodyPart p) {
+      for (const ChainStep& st : model.PathToPart(p)) {
+        if (!model.joint(st.joint).mocap) return false;
+      }
+      return true;
+    };
+    std::vector<int> other_torso;
     for (int i = 0; i < markers.size(); ++i) {
       if (!zero.seen[i]) continue;
       if (markers.parts[i] == s.parent) s.parent_markers.push_back(i);
+      if (markers.parts[i] == s.parent && i != markers.left_shoulder && i != markers.right_shoulder) {
+        other_torso.push_back(i);
+      }
       for (BodyPart p : ChainParts(c)) {
-        if (markers.parts[i] == p) s.markers.push_back(i);
+        if (markers.parts[i] == p && driven(p)) s.markers.push_back(i);
       }
     }
+    if (s.parent == BodyPart::kTorso && other_torso.size() >= 3) s.parent_markers = other_torso;
     return s;
   };
   std::vector<std::vector<Side>> problems;
@@ -523,6 +576,7 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
       try {
         const auto t0 = std::chrono::steady_clock::now();
         ChainProblem problem(model, problems[p], markers, zero, theta_ref);
+        problem.margin_ = opt.limit_margin_deg / kRadToDeg;
         const std::vector<int> skipped = problem.CollectFrames(rom, first, last, opt.frame_step);
         const int unknowns = 2 * problem.n_theta();
         for (size_t s = 0; s < problem.sides().size(); ++s) {

@@ -7,8 +7,12 @@
 /// mocap-driven axes (Eq. 8) and the chain's joint angles in every frame, bounded by the human
 /// limits. Solved with Ceres: one residual block per visible marker per frame, analytic Jacobians
 /// from the kinematics core computed once per evaluation point for all frames (an
-/// EvaluationCallback), and a Schur solver that eliminates the per-frame angle blocks. Wrist and eye
-/// axes are not estimated (not mocap-driven); their markers ride on the part they are attached to.
+/// EvaluationCallback), and a Schur solver that eliminates the per-frame angle blocks.
+///
+/// Which markers take part: wrist and eye axes are not estimated (not mocap-driven), so markers on
+/// parts behind them (the hands) are left out of the chain problems, since a real wrist moves. The
+/// shoulder markers sit on the acromion, which rides on the shoulder girdle when the arms are
+/// raised: they are left out of the torso's Arun fit whenever 3 other torso markers are seen.
 
 #include <functional>
 #include <map>
@@ -28,7 +32,21 @@ struct AxisEstimationOptions {
   int num_threads = 2;               ///< chain problems solved at once
   int frame_step = 1;                ///< use every n-th ROM frame
   double min_joint_range_deg = 5.0;  ///< a joint that moves less is reported (its axis is poorly determined)
+  /// (deg) the angle bounds are the human limits widened by this much. A performer standing with
+  /// knees and elbows straight sits exactly on their 0 limit; with bounds there, most frames of a
+  /// ROM trial would have active bounds and the solver would crawl.
+  double limit_margin_deg = 5.0;
   double min_chain_motion = 0.01;    ///< (m) a chain whose markers move less relative to its parent never moved
+  /// (m) weak prior of each axis coordinate toward its starting value (DB scaled to the performer),
+  /// as a Gaussian of this sigma against marker residuals of sigma `marker_sigma`: residual
+  /// (a - a0) * marker_sigma / axis_prior_sigma. It settles axes the trial barely excites and is
+  /// negligible for well-excited ones (thousands of marker residuals against one prior term);
+  /// 0 turns it off.
+  double axis_prior_sigma = 0.05;
+  /// (m) the marker noise the prior is weighed against; 0: the RMS marker residual of the first
+  /// stage (each frame's angles fitted with the starting axes), so the prior counts for more where
+  /// the markers fit worse (soft tissue in real trials) and for almost nothing on clean data.
+  double marker_sigma = 0.0;
   std::function<void(const std::string&)> progress;  ///< called with a line per chain as it finishes
 };
 

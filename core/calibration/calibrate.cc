@@ -1,5 +1,6 @@
 #include "core/calibration/calibrate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -93,6 +94,7 @@ PerformerModel Calibrate(const KinematicModel& db, const MarkerTrial& zero_trial
   for (int i = 0; i < markers.size(); ++i) {
     if (zero.seen[i]) model.markers.push_back({markers.names[i], markers.parts[i], y[i]});
   }
+  PlaceWristAxes(model);
   model.chains = r.chains;
   model.solver_report = r.summary;
   model.X_world_B_zero = zero.X_world_B;
@@ -146,6 +148,72 @@ LabelledMarkers LabelsFromModel(const PerformerModel& model, const MarkerTrial& 
     if (m.name == right) out.right_shoulder = out.size() - 1;
   }
   return out;
+}
+
+namespace {
+
+// The centre of a multi-axis joint: each axis gives two coordinates; coordinates given twice are
+// averaged.
+Eigen::Vector3d JointCentre(const KinematicModel& m, std::initializer_list<const char*> joints) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
+  for (const char* name : joints) {
+    const int j = m.JointIndex(name);
+    if (j < 0) continue;
+    for (int a : m.joint(j).free_axes()) {
+      sum[a] += m.joint(j).q_B[a];
+      n[a] += 1.0;
+    }
+  }
+  for (int a = 0; a < 3; ++a) sum[a] = n[a] > 0 ? sum[a] / n[a] : 0.0;
+  return sum;
+}
+
+double Sagittal(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::hypot(a.x() - b.x(), a.z() - b.z()); }
+
+}  // namespace
+
+SegmentLengths MeasureSegments(const KinematicModel& m) {
+  SegmentLengths s;
+  for (int side = 0; side < 2; ++side) {
+    const std::string p = side == 0 ? "l_" : "r_";
+    const Eigen::Vector3d sh = JointCentre(m, {(p + "shoulder_flex").c_str(), (p + "shoulder_abd").c_str(), (p + "shoulder_rot").c_str()});
+    const Eigen::Vector3d el = JointCentre(m, {(p + "elbow").c_str()});
+    const Eigen::Vector3d wr = JointCentre(m, {(p + "wrist_flex").c_str(), (p + "wrist_dev").c_str()});
+    const Eigen::Vector3d hp = JointCentre(m, {(p + "hip_flex").c_str(), (p + "hip_abd").c_str()});
+    const Eigen::Vector3d kn = JointCentre(m, {(p + "knee").c_str()});
+    const Eigen::Vector3d an = JointCentre(m, {(p + "ankle").c_str()});
+    s.upper_arm[side] = Sagittal(sh, el);
+    s.forearm[side] = Sagittal(el, wr);
+    s.thigh[side] = Sagittal(hp, kn);
+    s.shank[side] = Sagittal(kn, an);
+  }
+  s.shoulder_width = JointCentre(m, {"l_shoulder_abd", "l_shoulder_rot"}).y() - JointCentre(m, {"r_shoulder_abd", "r_shoulder_rot"}).y();
+  s.hip_width = JointCentre(m, {"l_hip_abd"}).y() - JointCentre(m, {"r_hip_abd"}).y();
+  return s;
+}
+
+void PlaceWristAxes(PerformerModel& model) {
+  KinematicModel& k = model.kinematics;
+  for (const char* side : {"l_", "r_"}) {
+    const std::string p = side;
+    const int elbow = k.JointIndex(p + "elbow");
+    if (elbow < 0) continue;
+    const BodyPart lower = p == "l_" ? BodyPart::kLeftLowerArm : BodyPart::kRightLowerArm;
+    const Eigen::Vector3d e = k.joint(elbow).q_B;
+    std::vector<std::pair<double, Eigen::Vector3d>> pts;  // distance from the elbow axis, position
+    for (const ModelMarker& mk : model.markers) {
+      if (mk.part != lower) continue;
+      const Eigen::Vector3d p0 = k.G(lower) * mk.y_part;
+      pts.emplace_back(Sagittal(p0, e), p0);
+    }
+    if (pts.size() < 2) continue;
+    std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    const Eigen::Vector3d wrist = 0.5 * (pts[0].second + pts[1].second);
+    for (const std::string& name : {p + "wrist_flex", p + "wrist_dev"}) {
+      const int j = k.JointIndex(name);
+      if (j >= 0) k.SetAxisPoint(j, wrist);
+    }
+  }
 }
 
 LabelledMarkers LabelsFromMarkerSet(const MarkerSet& set, const MarkerMapping& mapping) {

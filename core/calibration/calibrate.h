@@ -2,6 +2,7 @@
 /// Building a performer model (paper Sections 3-5): zero configuration from a reference trial,
 /// joint-axis locations from a range-of-motion trial, or re-use of an earlier model's axes.
 
+#include <array>
 #include <functional>
 #include <string>
 
@@ -44,6 +45,22 @@ PerformerModel ReuseModel(const PerformerModel& previous, const MarkerTrial& zer
 /// (exactly or after a subject prefix "name:"); shoulders named `left` and `right`.
 LabelledMarkers LabelsFromModel(const PerformerModel& model, const MarkerTrial& trial,
                                 const std::string& left_shoulder, const std::string& right_shoulder);
+
+/// Lengths of the performer's segments (m) between joint centres. A joint centre combines the
+/// locations of the joint's axes (each axis fixes two coordinates); the elbow and knee axes fix no
+/// lateral coordinate, so lengths are measured in the sagittal (x-z) plane and laterally from the
+/// shoulder and hip centres. Index 0 left, 1 right.
+struct SegmentLengths {
+  std::array<double, 2> upper_arm{}, forearm{}, thigh{}, shank{};
+  double shoulder_width = 0.0;  ///< between the shoulder centres
+  double hip_width = 0.0;       ///< between the hip centres
+};
+SegmentLengths MeasureSegments(const KinematicModel& model);
+
+/// Places the wrist axes (not estimated from motion: wrists are not mocap-driven) at the wrist
+/// centre the markers show: the midpoint of the two lower-arm markers farthest from the elbow axis
+/// (the wrist markers of most sets). Leaves an arm with fewer than 2 lower-arm markers as it is.
+void PlaceWristAxes(PerformerModel& model);
 
 /// The labelled markers of a marker set matched to a trial (markers the trial lacks get column -1).
 LabelledMarkers LabelsFromMarkerSet(const MarkerSet& set, const MarkerMapping& mapping);

@@ -1,6 +1,8 @@
 // Calibration (paper Sections 3-5) on the synthetic performer, whose truth is known.
 #include "core/calibration/calibrate.h"
 
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 #include "core/model/reference_pose.h"
@@ -47,12 +49,14 @@ struct Errors {
   std::string worst_joint;
 };
 
-Errors Compare(const PerformerModel& est, const PerformerModel& truth) {
+Errors Compare(const PerformerModel& est, const PerformerModel& truth, const std::string& label) {
   Errors e;
+  std::printf("%s: axis location error per joint (mm):", label.c_str());
   for (int j = 0; j < truth.kinematics.num_joints(); ++j) {
     const Joint& jt = truth.kinematics.joint(j);
     if (!jt.mocap) continue;
     const double d = (est.kinematics.joint(j).q_B - jt.q_B).norm();
+    std::printf(" %s %.3f", jt.name.c_str(), d / kMm);
     if (d > e.axis) {
       e.axis = d;
       e.worst_joint = jt.name;
@@ -63,6 +67,8 @@ Errors Compare(const PerformerModel& est, const PerformerModel& truth) {
     EXPECT_GE(i, 0) << m.name;
     if (i >= 0) e.marker = std::max(e.marker, (est.markers[i].y_part - m.y_part).norm());
   }
+  std::printf("\n%s: worst axis %.3f mm (%s), worst marker coordinate %.3f mm\n", label.c_str(), e.axis / kMm,
+              e.worst_joint.c_str(), e.marker / kMm);
   return e;
 }
 
@@ -77,7 +83,7 @@ TEST(Calibration, ZeroPoseQuarterMillimetreNoise) {
   const Trials t = MakeTrials("zero", 0.2 * kMm, 0.05);
   const LabelledMarkers lm = LabelsFromModel(t.truth, t.rom.markers, "LSHO", "RSHO");
   const PerformerModel est = Calibrate(KinematicModel::Db(), t.zero.markers, lm, t.rom.markers, lm, Options("zero"));
-  const Errors e = Compare(est, t.truth);
+  const Errors e = Compare(est, t.truth, ::testing::UnitTest::GetInstance()->current_test_info()->name());
   RecordProperty("worst_axis_mm", std::to_string(e.axis / kMm));
   RecordProperty("worst_marker_mm", std::to_string(e.marker / kMm));
   EXPECT_LT(e.axis, 2.0 * kMm) << "worst joint " << e.worst_joint;
@@ -92,7 +98,7 @@ TEST(Calibration, TPoseReference) {
   const Trials t = MakeTrials("tpose", 0.2 * kMm, 0.05);
   const LabelledMarkers lm = LabelsFromModel(t.truth, t.rom.markers, "LSHO", "RSHO");
   const PerformerModel est = Calibrate(KinematicModel::Db(), t.zero.markers, lm, t.rom.markers, lm, Options("tpose"));
-  const Errors e = Compare(est, t.truth);
+  const Errors e = Compare(est, t.truth, ::testing::UnitTest::GetInstance()->current_test_info()->name());
   EXPECT_LT(e.axis, 2.0 * kMm) << "worst joint " << e.worst_joint;
   EXPECT_LT(e.marker, 1.0 * kMm);
 }
@@ -101,7 +107,7 @@ TEST(Calibration, OneMillimetreNoise) {
   const Trials t = MakeTrials("zero", 1.0 * kMm, 0.05);
   const LabelledMarkers lm = LabelsFromModel(t.truth, t.rom.markers, "LSHO", "RSHO");
   const PerformerModel est = Calibrate(KinematicModel::Db(), t.zero.markers, lm, t.rom.markers, lm, Options("zero"));
-  const Errors e = Compare(est, t.truth);
+  const Errors e = Compare(est, t.truth, ::testing::UnitTest::GetInstance()->current_test_info()->name());
   EXPECT_LT(e.axis, 5.0 * kMm) << "worst joint " << e.worst_joint;
   EXPECT_LT(e.marker, 5.0 * kMm);
 }
