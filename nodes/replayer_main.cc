@@ -1,0 +1,103 @@
+// mimic-replayer: plays a recorded trial through the OPTOTRAK timing model in real time, on
+// absolute deadlines, as mimic/markers; publishes the performer model on mimic/model.
+#include <cstdio>
+#include <iostream>
+
+#include "nodes/clock.h"
+#include "nodes/endpoint.h"
+#include "nodes/flags.h"
+#include "nodes/participant.h"
+#include "nodes/replayer.h"
+#include "nodes/status.h"
+#include "nodes/stop_signal.h"
+#include "nodes/topics.h"
+
+namespace mn = mimic::nodes;
+
+int main(int argc, char** argv) {
+  mn::ReplayerConfig config;
+  mn::ParticipantOptions dds;
+  dds.name = "mimic-replayer";
+  double status_period = 2.0, wait_s = 10.0;
+  mn::Flags flags("mimic-replayer",
+                  "Plays a C3D/TRC trial as an OPTOTRAK would deliver it (marker strobes, frame rate from the "
+                  "marker count), in real time, on mimic/markers; publishes the performer model on mimic/model.");
+  flags.String("trial", &config.trial, "C3D or TRC file to play (e.g. build/data/synthetic/dance.c3d)");
+  flags.String("model", &config.model, "performer model YAML (mimic-calibrate): marker names and order");
+  flags.String("system", &config.system, "OPTOTRAK system", {"certus", "3020"});
+  flags.Double("marker-frequency", &config.marker_frequency, "marker frequency, Hz (0: the system's maximum)", 0, 4600);
+  flags.Double("rate", &config.rate, "frame rate, Hz (0: f_marker / (N + 2))", 0, 4600);
+  flags.Double("speed", &config.speed, "wall time per trial time", 0.01, 100);
+  flags.Bool("loop", &config.loop, "restart the trial at its end");
+  flags.Double("start", &config.start, "trial time to start from, s", 0, 1e6);
+  flags.Double("seconds", &config.seconds, "stop after this long, s (0: at the trial's end)", 0, 1e7);
+  flags.Double("noise-mm", &config.noise_mm, "Gaussian noise per coordinate, mm", 0, 100);
+  flags.Double("occlusion", &config.occlusion, "fraction of marker samples dropped in bursts", 0, 0.49);
+  flags.Double("burst-frames", &config.burst_frames, "mean occlusion burst, frames", 1, 1e4);
+  flags.Double("latency-ms", &config.latency_ms, "collection latency from frame complete to publish, ms", 0, 1000);
+  flags.Int("seed", &config.seed, "seed of noise and occlusions", 0, 1 << 30);
+  flags.Bool("trc-y-up", &config.trc_y_up, "the TRC trial is Y up (rotate into z up)");
+  flags.String("transport", &dds.transport, "DDS transport", {"shm", "udp"});
+  flags.Int("domain", &dds.domain, "DDS domain id", 0, 232);
+  flags.String("qos", &dds.qos_file, "QoS profiles file (default nodes/qos/mimic_qos.xml)");
+  flags.Double("wait", &wait_s, "wait this long for a subscriber before starting, s", 0, 600);
+  flags.Double("status-period", &status_period, "seconds between status lines (0: none)", 0, 3600);
+  try {
+    if (flags.Parse(argc, argv) == mn::Flags::kHelp) return 0;
+    config.Validate();
+  } catch (const std::exception& e) {
+    std::cerr << "mimic-replayer: " << e.what() << "\n";
+    return 2;
+  }
+  mn::InstallStopHandler();
+  try {
+    mn::ReplayerCore core(config);
+    mn::Participant participant(dds);
+    mn::Writer<mn::ModelTopic> model_writer(participant);
+    mn::Writer<mn::MarkersTopic> markers(participant);
+    auto model_msg = std::make_unique<mimic_msgs::msg::PerformerModel>();
+    core.FillModel(0, mn::MonotonicNs(), *model_msg);
+    model_writer.Write(*model_msg);
+    std::printf("mimic-replayer: %s, %d markers at %.2f Hz (%s, marker frequency %.0f Hz), %lld frames per pass\n",
+                config.trial.c_str(), core.num_markers(), core.frame_rate() * config.speed, config.system.c_str(),
+                core.timing().marker_frequency, static_cast<long long>(core.frames_per_pass()));
+    std::fflush(stdout);
+    markers.WaitForMatch(1, mn::MonotonicNs() + mn::SecondsToNs(wait_s));
+
+    // absolute deadlines from one start instant: frame k is published at its capture instant plus
+    // the collection latency; a late frame is published at once and counted, never skipped
+    auto frame = std::make_unique<mimic_msgs::msg::MarkerFrame>();
+    mn::StatusReporter status("mimic-replayer", status_period, "capture->published");
+    const int64_t latency_ns = mn::SecondsToNs(config.latency_ms * 1e-3);
+    const int64_t start_ns = mn::MonotonicNs() + 20'000'000;
+    const int64_t stop_ns = config.seconds > 0 ? start_ns + mn::SecondsToNs(config.seconds) : INT64_MAX;
+    uint64_t late = 0;
+    for (int64_t k = 0; !mn::StopRequested(); ++k) {
+      if (!core.Fill(k, start_ns, *frame)) break;
+      const int64_t due = frame->stamps().capture_ns() + latency_ns;
+      if (due >= stop_ns) break;
+      mn::SleepUntilNs(due);
+      const int64_t now = mn::MonotonicNs();
+      if (now - due > 1'000'000) ++late;
+      frame->stamps().publish_ns(now);
+      if (markers.Write(*frame)) {
+        status.CountEvent();
+      } else {
+        status.CountDrop();
+      }
+      status.AddLatency(now - frame->stamps().capture_ns());
+      char extra[96];
+      std::snprintf(extra, sizeof(extra), "frame %llu loop %u | late %llu | subscribers %d",
+                    static_cast<unsigned long long>(frame->frame()), frame->loop(),
+                    static_cast<unsigned long long>(late), markers.matched());
+      status.MaybePrint(now, extra);
+    }
+    std::printf("mimic-replayer: published %llu frames, %llu refused, %llu late by more than 1 ms\n",
+                static_cast<unsigned long long>(status.total_events()),
+                static_cast<unsigned long long>(status.total_drops()), static_cast<unsigned long long>(late));
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "mimic-replayer: " << e.what() << "\n";
+    return 1;
+  }
+}
