@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 namespace mimic {
@@ -241,6 +242,7 @@ C3dParameterSection ParseC3dParameters(std::span<const std::uint8_t> file, std::
   // resolve group ids into names; parameters of undefined groups are ignored
   int orphans = 0;
   std::vector<std::string> duplicates;
+  std::set<std::string> keys;
   for (RawParameter& p : raw) {
     const auto it = group_names.find(p.group_id);
     if (it == group_names.end()) {
@@ -248,8 +250,9 @@ C3dParameterSection ParseC3dParameters(std::span<const std::uint8_t> file, std::
       continue;
     }
     p.parameter.group = it->second;
-    if (section.Find(p.parameter.group, p.parameter.name) != nullptr) {
-      duplicates.push_back(p.parameter.group + ":" + p.parameter.name);
+    std::string key = p.parameter.group + ":" + p.parameter.name;
+    if (!keys.insert(key).second) {
+      duplicates.push_back(std::move(key));
       continue;
     }
     section.parameters.push_back(std::move(p.parameter));

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <map>
+#include <unordered_map>
 #include <optional>
 #include <sstream>
 
@@ -92,7 +92,8 @@ std::optional<double> Wide(const C3dParameter* p) {
     if (lo && hi) return *lo + 65536.0 * *hi;
   }
   const auto v = p->Number(0, true);
-  if (v && std::isfinite(*v) && *v >= 0) return std::floor(*v + 0.5);
+  // frame numbers and counts are 32-bit: anything else is not a usable value
+  if (v && std::isfinite(*v) && *v >= 0 && *v <= 4294967295.0) return std::floor(*v + 0.5);
   return std::nullopt;
 }
 
@@ -134,6 +135,7 @@ class C3dDecoder {
   void ChooseFrameRange();
   void ReadLabels();
   void ReadDescriptionsAndManufacturer();
+  void CountFrames();
   void ReadFrames();
 
   std::span<const std::uint8_t> bytes_;
@@ -150,6 +152,8 @@ class C3dDecoder {
   C3dStorage storage_ = C3dStorage::kFloat;
   double metres_per_unit_ = 1e-3;
   std::uint64_t declared_frames_ = 0;
+  std::size_t frame_bytes_ = 0;  // point and analog samples of one frame
+  std::size_t num_frames_ = 0;   // whole frames to read
 };
 
 MarkerTrial C3dDecoder::Decode() {
@@ -162,6 +166,7 @@ MarkerTrial C3dDecoder::Decode() {
   ChooseRate();
   ChooseUnits();
   ChooseFrameRange();
+  CountFrames();  // before the labels: a file without data fails before any large allocation
   ReadLabels();
   ReadDescriptionsAndManufacturer();
   ReadFrames();
@@ -256,7 +261,8 @@ void C3dDecoder::ChooseDataStart() {
   };
   std::optional<std::uint32_t> from_parameter;
   if (const C3dParameter* p = params_.Find("POINT", "DATA_START")) {
-    if (const auto v = p->Number(0, true)) from_parameter = static_cast<std::uint32_t>(*v);
+    const auto v = p->Number(0, true);
+    if (v && *v >= 0 && *v <= 65535) from_parameter = static_cast<std::uint32_t>(*v);
   }
   if (usable(header_.data_start)) {
     data_start_block_ = header_.data_start;
@@ -418,7 +424,7 @@ void C3dDecoder::ReadLabels() {
 
   // blank labels get generated names; duplicates are kept but reported
   int blank = 0;
-  std::map<std::string, int> seen;
+  std::unordered_map<std::string, int> seen;
   std::vector<std::string> duplicates;
   for (int i = 0; i < num_points_; ++i) {
     if (labels[i].empty()) {
@@ -458,7 +464,7 @@ void C3dDecoder::ReadDescriptionsAndManufacturer() {
   trial_.manufacturer = manufacturer;
 }
 
-void C3dDecoder::ReadFrames() {
+void C3dDecoder::CountFrames() {
   trial_.analog_samples_per_frame = header_.analog_per_frame;
   if (const C3dParameter* used = params_.Find("ANALOG", "USED")) {
     const auto channels = used->Number(0, true);
@@ -472,8 +478,8 @@ void C3dDecoder::ReadFrames() {
 
   // how many whole frames the file holds after the data start
   const std::size_t value_bytes = storage_ == C3dStorage::kFloat ? 4 : 2;
-  const std::size_t frame_bytes =
-      (4 * static_cast<std::size_t>(num_points_) + header_.analog_per_frame) * value_bytes;
+  frame_bytes_ = (4 * static_cast<std::size_t>(num_points_) + header_.analog_per_frame) * value_bytes;
+  const std::size_t frame_bytes = frame_bytes_;
   const std::size_t data_bytes = bytes_.size() - data_offset_;
   std::uint64_t num_frames = declared_frames_;
   if (frame_bytes == 0) {
@@ -495,15 +501,21 @@ void C3dDecoder::ReadFrames() {
          "; read those");
     num_frames = present;
   }
+  num_frames_ = static_cast<std::size_t>(num_frames);
+}
+
+void C3dDecoder::ReadFrames() {
 
   // decode: per point X, Y, Z and the residual word. The residual word is a signed 16-bit
   // integer (stored as a float in float files: Vicon writes 65535.0 for -1); negative means not
   // seen. A point exactly at the origin is how some writers (Vicon Workstation) mark a gap.
   const double int_scale = std::fabs(scale_) * metres_per_unit_;
   const bool is_float = storage_ == C3dStorage::kFloat;
+  const std::size_t value_bytes = is_float ? 4 : 2;
+  const std::size_t frame_bytes = frame_bytes_;
   std::uint64_t not_finite = 0;
   std::uint64_t at_origin = 0;
-  trial_.frames.assign(static_cast<std::size_t>(num_frames), Eigen::Matrix3Xd(3, num_points_));
+  trial_.frames.assign(num_frames_, Eigen::Matrix3Xd(3, num_points_));
   for (std::size_t f = 0; f < trial_.frames.size(); ++f) {
     Eigen::Matrix3Xd& frame = trial_.frames[f];
     const std::uint8_t* p = bytes_.data() + data_offset_ + f * frame_bytes;
