@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <unordered_map>
 #include <optional>
 #include <sstream>
+#include <unordered_map>
 
 #include "core/capture/c3d_format.h"
 #include "core/capture/c3d_parameters.h"
@@ -48,7 +48,6 @@ std::string Lower(std::string s) {
 
 /// The words of the header record this reader uses (words counted from 1 as the C3D manual does).
 struct C3dHeader {
-  int parameter_block = 0;          // byte 1
   std::uint16_t num_points = 0;     // word 2
   std::uint16_t analog_per_frame = 0;  // word 3: analog samples per point frame, all channels
   std::uint16_t first_frame = 0;    // word 4
@@ -62,7 +61,6 @@ struct C3dHeader {
 C3dHeader DecodeHeader(std::span<const std::uint8_t> bytes, const C3dCodec& codec) {
   C3dHeader h;
   const std::uint8_t* p = bytes.data();
-  h.parameter_block = p[0];
   h.num_points = codec.U16(p + 2);
   h.analog_per_frame = codec.U16(p + 4);
   h.first_frame = codec.U16(p + 6);

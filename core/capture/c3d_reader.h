@@ -6,9 +6,11 @@
 /// big-endian); POINT:USED, SCALE, RATE, UNITS, DATA_START, FRAMES, LABELS/LABELS2/..,
 /// DESCRIPTIONS/..; TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD and POINT:LONG_FRAMES for trials of
 /// more than 65535 frames; MANUFACTURER:COMPANY/SOFTWARE. Point samples in float or scaled int16
-/// storage; a negative residual word (or an NDI BAD_FLOAT coordinate) marks a marker not seen and
-/// gives NaN; analog samples are skipped. Coordinates are converted from POINT:UNITS (mm, cm or m;
-/// mm assumed, with a warning, when absent) to metres.
+/// storage, analog samples skipped. A marker is not seen (NaN) when its residual word is negative
+/// as a 16-bit integer (float files store the word as a float: Vicon writes 65535.0 for -1), when
+/// a coordinate is NDI's BAD_FLOAT (below -3e28), and when it lies exactly at (0, 0, 0), the gap
+/// mark of several writers (Vicon Workstation; counted in a warning). Coordinates are converted
+/// from POINT:UNITS (mm, cm or m; mm assumed, with a warning, when absent) to metres.
 ///
 /// Which copy wins where the header and the parameters disagree (each disagreement is a warning):
 /// the header's data-start pointer (word 9) and scale (words 7-8; c3d.org's MACsample.c3d has a
@@ -18,9 +20,10 @@
 ///
 /// Robustness: every read is bounds-checked. Problems that leave the markers' meaning intact go to
 /// MarkerTrial::warnings (a parameter section corrupt after the POINT group, records running past
-/// the declared block count, fewer frames in the file than declared, more labels than points, no
-/// parameter section at all: then labels are generated as "Point1", "Point2", ...). Problems that
-/// do not throw CaptureFileError, whose message is "<source>: <section>: <problem>".
+/// the declared block count, fewer frames in the file than declared, blank or duplicate labels, no
+/// parameter section at all: then labels are generated as "Point1", "Point2", ...; labels beyond
+/// POINT:USED are ignored, as the standard allows). Other problems
+/// throw CaptureFileError, whose message is "<source>: <section>: <problem>".
 
 #include <cstdint>
 #include <span>

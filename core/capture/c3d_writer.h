@@ -1,7 +1,8 @@
 #pragma once
 /// Writing a MarkerTrial as a C3D file: header in block 1, parameters from block 2, point data
 /// after them; no analog data. Coordinates are written in millimetres (POINT:UNITS "mm"); a marker
-/// not seen (NaN) is written as (0, 0, 0) with residual word -1, a seen one with residual 0.
+/// not seen (NaN) is written as (0, 0, 0) with residual word -1, a seen one with residual 0 (a seen
+/// marker exactly at the origin reads back as missing: see c3d_reader.h).
 ///
 /// Parameters written: POINT:USED, SCALE, RATE, DATA_START, FRAMES (the frame count, saturated at
 /// 65535), LONG_FRAMES (float, only past 65535 frames), UNITS, LABELS (+ LABELS2, ... per 255
