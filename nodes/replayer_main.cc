@@ -7,6 +7,7 @@
 #include "nodes/endpoint.h"
 #include "nodes/flags.h"
 #include "nodes/participant.h"
+#include "nodes/realtime.h"
 #include "nodes/replayer.h"
 #include "nodes/status.h"
 #include "nodes/stop_signal.h"
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   mn::ReplayerConfig config;
   mn::ParticipantOptions dds;
   dds.name = "mimic-replayer";
+  int rt_priority = 0;
   double status_period = 2.0, wait_s = 10.0;
   mn::Flags flags("mimic-replayer",
                   "Plays a C3D/TRC trial as an OPTOTRAK would deliver it (marker strobes, frame rate from the "
@@ -41,6 +43,7 @@ int main(int argc, char** argv) {
   flags.Int("domain", &dds.domain, "DDS domain id", 0, 232);
   flags.String("qos", &dds.qos_file, "QoS profiles file (default nodes/qos/mimic_qos.xml)");
   flags.Double("wait", &wait_s, "wait this long for a subscriber before starting, s", 0, 600);
+  flags.Int("rt-priority", &rt_priority, "SCHED_FIFO priority of the loop (0: normal scheduling)", 0, 99);
   flags.Double("status-period", &status_period, "seconds between status lines (0: none)", 0, 3600);
   try {
     if (flags.Parse(argc, argv) == mn::Flags::kHelp) return 0;
@@ -52,6 +55,10 @@ int main(int argc, char** argv) {
   mn::InstallStopHandler();
   try {
     mn::ReplayerCore core(config);
+    // before the participant: its threads inherit the real-time policy
+    if (const std::string rt = mn::EnterRealtime(rt_priority); !rt.empty()) {
+      std::printf("mimic-replayer: normal scheduling (%s)\n", rt.c_str());
+    }
     mn::Participant participant(dds);
     mn::Writer<mn::ModelTopic> model_writer(participant);
     mn::Writer<mn::MarkersTopic> markers(participant);
@@ -63,6 +70,7 @@ int main(int argc, char** argv) {
                 core.timing().marker_frequency, static_cast<long long>(core.frames_per_pass()));
     std::fflush(stdout);
     markers.WaitForMatch(1, mn::MonotonicNs() + mn::SecondsToNs(wait_s));
+
 
     // absolute deadlines from one start instant: frame k is published at its capture instant plus
     // the collection latency; a late frame is published at once and counted, never skipped

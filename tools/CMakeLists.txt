@@ -24,3 +24,12 @@ add_custom_command(OUTPUT ${synthetic_outputs}
   DEPENDS mimic-synth ${CMAKE_SOURCE_DIR}/sim/db/db.urdf ${CMAKE_SOURCE_DIR}/sim/db/limits.yaml
   COMMENT "Generating the synthetic performer's trials in ${MIMIC_SYNTHETIC_DIR}")
 add_custom_target(synthetic_data ALL DEPENDS ${synthetic_outputs})
+
+# The bundled performer model: the synthetic performer calibrated from its own zero and ROM trials
+# (what a user does with a new performer), so the pipeline runs on an estimated model, not the truth.
+add_custom_command(OUTPUT ${MIMIC_SYNTHETIC_DIR}/performer.yaml
+  COMMAND mimic-calibrate --markerset synthetic --zero ${MIMIC_SYNTHETIC_DIR}/zero.c3d
+          --rom ${MIMIC_SYNTHETIC_DIR}/rom.c3d --out ${MIMIC_SYNTHETIC_DIR}/performer.yaml > ${MIMIC_SYNTHETIC_DIR}/calibration.txt 2>&1
+  DEPENDS mimic-calibrate ${synthetic_outputs}
+  COMMENT "Calibrating the synthetic performer into ${MIMIC_SYNTHETIC_DIR}/performer.yaml")
+add_custom_target(synthetic_model ALL DEPENDS ${MIMIC_SYNTHETIC_DIR}/performer.yaml)

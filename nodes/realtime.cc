@@ -1,0 +1,24 @@
+#include "nodes/realtime.h"
+
+#include <cerrno>
+#include <cstring>
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+namespace mimic::nodes {
+
+std::string EnterRealtime(int priority) {
+  if (priority <= 0) return "";
+  if (priority > 99) return "real-time priority " + std::to_string(priority) + " is above 99";
+  sched_param param{};
+  param.sched_priority = priority;
+  if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); rc != 0) {
+    return std::string("SCHED_FIFO ") + std::to_string(priority) + ": " + std::strerror(rc);
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) return std::string("mlockall: ") + std::strerror(errno);
+  return "";
+}
+
+}  // namespace mimic::nodes

@@ -1,0 +1,167 @@
+#!/usr/bin/env bash
+# Starts mimic's process set (or the roles named), writes each node's log to a run folder, stops
+# every process it started on Ctrl-C or when the trial ends, and exits non-zero if any node failed.
+#
+#   tools/launch.sh [options] [ROLE ...]      roles: plant limiter ik replayer (default: all four)
+#
+# Options:
+#   --model FILE        performer model (default: the synthetic performer calibrated at build time)
+#   --trial FILE        C3D/TRC trial to replay (default: the bundled synthetic dance)
+#   --seconds S         stop after S seconds of replay (default: the whole trial)
+#   --loop              replay the trial in a loop (until Ctrl-C or --seconds)
+#   --transport T       shm (one host, default) or udp (across hosts)
+#   --domain N          DDS domain id (default 0)
+#   --run-dir DIR       where the logs go (default runs/YYYYmmdd-HHMMSS)
+#   --build-dir DIR     where the executables are (default build)
+#   --noise-mm X, --occlusion F     measurement errors the replayer adds (default 0.2 mm, 0.02)
+#   --ik-args "...", --limiter-args "...", --plant-args "...", --replayer-args "..."
+#                       extra flags for one node (see mimic-<node> --help)
+#   --quiet             no status lines on the terminal (logs only)
+#   --dashboard         show the live dashboard (mimic-dashboard) instead of the nodes' status lines
+#   -h, --help          this text
+#
+# A set split across hosts: run the roles of each host with --transport udp and the same --domain;
+# cross-host latency figures then need synchronised clocks (PTP/chrony).
+set -uo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${MIMIC_BUILD_DIR:-$root/build}"
+model="" trial="" seconds="" loop=0 transport="shm" domain=0 run_dir="" quiet=0 dashboard=0
+noise=0.2 occlusion=0.02
+declare -A extra=([ik]="" [limiter]="" [plant]="" [replayer]="")
+roles=()
+
+usage() { sed -n '2,24p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+die() { echo "launch: $*" >&2; exit 2; }
+
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --model) model="${2:?--model needs a file}"; shift 2 ;;
+    --trial) trial="${2:?--trial needs a file}"; shift 2 ;;
+    --seconds) seconds="${2:?--seconds needs a number}"; shift 2 ;;
+    --loop) loop=1; shift ;;
+    --transport) transport="${2:?}"; shift 2 ;;
+    --domain) domain="${2:?}"; shift 2 ;;
+    --run-dir) run_dir="${2:?}"; shift 2 ;;
+    --build-dir) build="${2:?}"; shift 2 ;;
+    --noise-mm) noise="${2:?}"; shift 2 ;;
+    --occlusion) occlusion="${2:?}"; shift 2 ;;
+    --ik-args) extra[ik]="${2?}"; shift 2 ;;
+    --limiter-args) extra[limiter]="${2?}"; shift 2 ;;
+    --plant-args) extra[plant]="${2?}"; shift 2 ;;
+    --replayer-args) extra[replayer]="${2?}"; shift 2 ;;
+    --quiet) quiet=1; shift ;;
+    --dashboard) dashboard=1; shift ;;
+    -h|--help) usage; exit 0 ;;
+    plant|limiter|ik|replayer) roles+=("$1"); shift ;;
+    *) die "unknown argument '$1' (see --help)" ;;
+  esac
+done
+[ ${#roles[@]} -gt 0 ] || roles=(plant limiter ik replayer)
+case "$transport" in shm|udp) ;; *) die "--transport must be shm or udp, got '$transport'" ;; esac
+[[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 232 ] || die "--domain must be 0-232, got '$domain'"
+[ -z "$seconds" ] || [[ "$seconds" =~ ^[0-9]+([.][0-9]+)?$ ]] || die "--seconds must be a number, got '$seconds'"
+
+synthetic="$build/data/synthetic"
+[ -n "$model" ] || model="$synthetic/performer.yaml"
+[ -n "$trial" ] || trial="$synthetic/dance.c3d"
+for r in "${roles[@]}"; do
+  [ -x "$build/bin/mimic-$r" ] || die "$build/bin/mimic-$r is missing: build first (tools/mimic build)"
+done
+for f in "$model" "$trial"; do
+  [ -f "$f" ] || die "$f: no such file"
+done
+[ -n "$run_dir" ] || run_dir="$root/runs/$(date +%Y%m%d-%H%M%S)"
+mkdir -p "$run_dir" || die "cannot create $run_dir"
+
+common=(--transport "$transport" --domain "$domain")
+declare -A args
+args[plant]="--model $model"
+args[limiter]=""
+args[ik]="--model $model"
+args[replayer]="--trial $trial --model $model --noise-mm $noise --occlusion $occlusion --wait 10"
+[ $loop -eq 1 ] && args[replayer]+=" --loop"
+[ -n "$seconds" ] && args[replayer]+=" --seconds $seconds"
+
+declare -A pid
+status=0
+started=()
+
+stop_all() {
+  local r
+  for r in "${started[@]}"; do
+    kill -INT "${pid[$r]}" 2>/dev/null
+  done
+  local deadline=$((SECONDS + 5))
+  for r in "${started[@]}"; do
+    while kill -0 "${pid[$r]}" 2>/dev/null && [ $SECONDS -lt $deadline ]; do sleep 0.1; done
+    if kill -0 "${pid[$r]}" 2>/dev/null; then
+      echo "launch: $r did not stop on SIGINT; killing it" >&2
+      kill -KILL "${pid[$r]}" 2>/dev/null
+    fi
+  done
+}
+
+collect() {
+  local r rc
+  for r in "${started[@]}"; do
+    wait "${pid[$r]}"
+    rc=$?
+    if [ $rc -ne 0 ]; then
+      echo "launch: $r exited with status $rc (log: $run_dir/$r.log)" >&2
+      status=1
+    fi
+  done
+}
+
+on_signal() {
+  echo "launch: stopping" >&2
+  stop_all
+  collect
+  exit $status
+}
+trap on_signal INT TERM
+
+# subscribers first, the replayer last (it waits for its subscriber)
+order=()
+for r in plant limiter ik replayer; do
+  for want in "${roles[@]}"; do [ "$want" = "$r" ] && order+=("$r"); done
+done
+echo "launch: $(printf '%s ' "${order[@]}")| model $model | trial $trial | $transport domain $domain | logs $run_dir"
+for r in "${order[@]}"; do
+  # shellcheck disable=SC2086
+  "$build/bin/mimic-$r" ${args[$r]} ${extra[$r]} "${common[@]}" >"$run_dir/$r.log" 2>&1 &
+  pid[$r]=$!
+  started+=("$r")
+  echo "$r ${pid[$r]}" >>"$run_dir/pids"
+done
+if [ $dashboard -eq 1 ] && [ -x "$build/bin/mimic-dashboard" ]; then
+  "$build/bin/mimic-dashboard" "${common[@]}" &
+  tail_pid=$!
+elif [ $quiet -eq 0 ]; then
+  tail -q -n 0 -F "${started[@]/#/$run_dir/}" --pid=$$ 2>/dev/null | sed -u 's/^/  /' &
+  tail_pid=$!
+fi
+
+# the run ends when the replayer ends (the trial is over), or any node dies, or on Ctrl-C
+while :; do
+  alive=0
+  for r in "${started[@]}"; do
+    if kill -0 "${pid[$r]}" 2>/dev/null; then
+      alive=$((alive + 1))
+    elif [ "$r" != "replayer" ]; then
+      echo "launch: $r stopped early (log: $run_dir/$r.log)" >&2
+      status=1
+      break 2
+    else
+      break 2
+    fi
+  done
+  [ $alive -gt 0 ] || break
+  sleep 0.2
+done
+stop_all
+collect
+[ -n "${tail_pid:-}" ] && kill "$tail_pid" 2>/dev/null
+echo "launch: done, status $status, logs in $run_dir"
+exit $status
