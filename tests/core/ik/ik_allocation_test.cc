@@ -1,0 +1,167 @@
+// The per-frame path allocates nothing: 1,000+ frames through MotionEstimator (TinySolver) with
+// every branch taken (warm start, occlusion, invalid coordinates, held frames, a gap and a residual
+// jump that re-initialise, strobe correction), counting every heap allocation of the process.
+//
+// This executable replaces the global operator new / delete, and also interposes malloc, calloc,
+// realloc and the aligned allocators: Eigen allocates with std::malloc, not operator new.
+
+#include <atomic>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <vector>
+
+#include <malloc.h>
+
+#include <gtest/gtest.h>
+
+#include "core/ik/motion_estimator.h"
+#include "tests/core/ik/ik_test_trial.h"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_new_calls{0};
+std::atomic<long> g_malloc_calls{0};
+}  // namespace
+
+extern "C" {
+void* __libc_malloc(size_t);
+void* __libc_calloc(size_t, size_t);
+void* __libc_realloc(void*, size_t);
+void* __libc_memalign(size_t, size_t);
+void __libc_free(void*);
+
+void* malloc(size_t n) {
+  if (g_counting) ++g_malloc_calls;
+  return __libc_malloc(n);
+}
+void* calloc(size_t a, size_t b) {
+  if (g_counting) ++g_malloc_calls;
+  return __libc_calloc(a, b);
+}
+void* realloc(void* p, size_t n) {
+  if (g_counting) ++g_malloc_calls;
+  return __libc_realloc(p, n);
+}
+void* memalign(size_t alignment, size_t n) {
+  if (g_counting) ++g_malloc_calls;
+  return __libc_memalign(alignment, n);
+}
+void* aligned_alloc(size_t alignment, size_t n) {
+  if (g_counting) ++g_malloc_calls;
+  return __libc_memalign(alignment, n);
+}
+int posix_memalign(void** out, size_t alignment, size_t n) {
+  if (g_counting) ++g_malloc_calls;
+  *out = __libc_memalign(alignment, n);
+  return *out ? 0 : ENOMEM;
+}
+}
+
+// operator new goes straight to the C allocator, so that it is counted once
+namespace {
+void* CountedNew(std::size_t n) {
+  if (g_counting) ++g_new_calls;
+  if (void* p = __libc_malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* CountedNewAligned(std::size_t n, std::align_val_t a) {
+  if (g_counting) ++g_new_calls;
+  if (void* p = __libc_memalign(static_cast<size_t>(a), n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+void* operator new(std::size_t n) { return CountedNew(n); }
+void* operator new[](std::size_t n) { return CountedNew(n); }
+void* operator new(std::size_t n, std::align_val_t a) { return CountedNewAligned(n, a); }
+void* operator new[](std::size_t n, std::align_val_t a) { return CountedNewAligned(n, a); }
+void operator delete(void* p) noexcept { __libc_free(p); }
+void operator delete[](void* p) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+
+namespace mimic {
+namespace {
+
+constexpr int kFrames = 1100;
+
+// One frame as the estimator gets it, prepared before counting starts.
+struct Input {
+  IkFrameInfo info;
+  Eigen::Matrix3Xd markers;
+};
+
+TEST(IkAllocationTest, TheCounterSeesEigenAndOperatorNew) {
+  // guard against a counter that cannot fail
+  g_new_calls = 0;
+  g_malloc_calls = 0;
+  g_counting = true;
+  Eigen::VectorXd v = Eigen::VectorXd::Random(1000);
+  int* volatile p = new int(3);
+  g_counting = false;
+  volatile double sink = v.sum() + *p;
+  (void)sink;
+  delete p;
+  EXPECT_GE(g_malloc_calls.load(), 1);
+  EXPECT_GE(g_new_calls.load(), 1);
+}
+
+TEST(IkAllocationTest, EstimateAllocatesNothingOverAThousandFrames) {
+  const KinematicModel model = KinematicModel::Db();
+  ik_test::TrialOptions o;
+  o.num_frames = kFrames;
+  const ik_test::Trial trial = ik_test::MakeTrial(model, o);
+  const int m = static_cast<int>(trial.markers.size());
+  std::vector<double> offsets(m);
+  for (int i = 0; i < m; ++i) offsets[i] = i / 4600.0;
+  o.seed = 9;
+  o.num_frames = 1;
+  o.occlusion = 0.0;
+  const ik_test::Trial elsewhere = ik_test::MakeTrial(model, o);
+
+  // the frame sequence: frames 500-519 dropped (a gap), 200-204 with too few markers (held),
+  // frame 300 with invalid coordinates, frame 800 a posture from elsewhere (a residual jump)
+  std::vector<Input> inputs;
+  for (int k = 0; k < kFrames; ++k) {
+    if (k >= 500 && k < 520) continue;
+    Input in{{.frame = k, .time = trial.time(k), .capture_ns = k}, trial.frames[k]};
+    if (k >= 200 && k < 205) in.markers.rightCols(m - 6).setConstant(std::numeric_limits<double>::quiet_NaN());
+    if (k == 300) {
+      in.markers(0, 1) = std::numeric_limits<double>::infinity();
+      in.markers(1, 2) = 1e4;
+    }
+    if (k == 800) in.markers = elsewhere.frames[0];
+    inputs.push_back(in);
+  }
+
+  IkOptions options;
+  options.strobe_correction = true;
+  options.max_iterations = 3;  // so that the jump at frame 800 does call for the initialiser
+  MotionEstimator est(model, trial.markers, options);
+  std::vector<IkResult> results(inputs.size());
+
+  g_new_calls = 0;
+  g_malloc_calls = 0;
+  g_counting = true;
+  for (size_t f = 0; f < inputs.size(); ++f) results[f] = est.Estimate(inputs[f].info, inputs[f].markers, offsets);
+  g_counting = false;
+
+  EXPECT_EQ(g_new_calls.load(), 0);
+  EXPECT_EQ(g_malloc_calls.load(), 0);
+  // every branch was taken
+  EXPECT_GE(static_cast<long>(inputs.size()), 1000);
+  EXPECT_EQ(est.stats().held, 5);
+  EXPECT_EQ(est.stats().reinit_gap, 1);
+  EXPECT_GE(est.stats().reinit_residual, 1);
+  EXPECT_GE(est.stats().markers_absurd, 1);
+  EXPECT_GT(est.stats().markers_missing, 0);
+  EXPECT_GT(est.stats().ok, 900);
+  EXPECT_EQ(results.back().source.capture_ns, kFrames - 1);
+}
+
+}  // namespace
+}  // namespace mimic
