@@ -42,6 +42,7 @@ void PdPlantConfig::Validate(int num_joints) const {
   };
   if (substeps < 1 || substeps > 64) fail("substeps", "expected 1-64, got " + std::to_string(substeps));
   const auto n = static_cast<size_t>(num_joints);
+  if (gains.kp.empty() && gains.kd.empty() && gains.k0.empty()) return;  // DefaultPdGains
   if (gains.kp.size() != n || gains.kd.size() != n || gains.k0.size() != n) {
     fail("gains", "expected " + std::to_string(n) + " kp, kd and k0 values");
   }

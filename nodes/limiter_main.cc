@@ -1,0 +1,46 @@
+// mimic-limiter: body poses in, DB joint commands inside DB's limits out (DESIGN sections 1, 9).
+#include <algorithm>
+#include <cstdio>
+
+#include "core/kinematics/kinematic_model.h"
+#include "nodes/limiter_node.h"
+#include "nodes/stop_signal.h"
+
+int main(int argc, char** argv) {
+  using namespace mimic;
+  using namespace mimic::nodes;
+  const std::string name = "mimic-limiter";
+  LimiterNodeConfig config;
+  std::string wrists = "zero", eyes = "zero";
+  Flags flags(name,
+              "Maps mimic/body_pose to DB's 30 joints inside DB's position, velocity and acceleration limits and\n"
+              "publishes mimic/joint_command; holds the last command while the upstream is silent and ramps back\n"
+              "without a jump when it returns.");
+  AddNodeFlags(flags, config.node, name);
+  flags.Double("timeout", &config.limiter.timeout, "upstream silence before holding, s", 0.001, 10.0);
+  flags.Double("hold-period", &config.limiter.hold_period, "s between held commands while holding", 0.001, 1.0);
+  flags.String("wrists", &wrists, "wrist joints: held at 0, or taken from the pose", {"zero", "pose"});
+  flags.String("eyes", &eyes, "eye joints: held at 0, or taken from the pose", {"zero", "pose"});
+  flags.Bool("start-from-plant", &config.start_from_plant,
+             "before the first pose, start from mimic/plant_state's reference");
+  if (!ParseNodeFlags(flags, argc, argv, name)) return 0;
+  config.limiter.wrists = wrists == "pose" ? NonMocapRule::kFromPose : NonMocapRule::kZero;
+  config.limiter.eyes = eyes == "pose" ? NonMocapRule::kFromPose : NonMocapRule::kZero;
+  config.limiter.nominal_period = std::min(config.limiter.nominal_period, config.limiter.timeout);
+
+  InstallStopHandler();
+  try {
+    const KinematicModel db = KinematicModel::Db();
+    LimiterNode node(db, config);
+    std::printf("%s: domain %d, transport %s, timeout %.3f s, wrists %s, eyes %s\n", name.c_str(),
+                config.node.dds.domain, config.node.dds.transport.c_str(), config.limiter.timeout, wrists.c_str(),
+                eyes.c_str());
+    std::fflush(stdout);
+    node.Run();
+    std::printf("%s\n", node.Summary().c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,43 @@
+// mimic-plant: DB in MuJoCo 2.2 under a 420 Hz PD law, driven by mimic/joint_command (DESIGN
+// sections 1, 4, 7, 8).
+#include <cstdio>
+
+#include "core/kinematics/kinematic_model.h"
+#include "nodes/plant_node.h"
+#include "nodes/stop_signal.h"
+
+int main(int argc, char** argv) {
+  using namespace mimic;
+  using namespace mimic::nodes;
+  const std::string name = "mimic-plant";
+  PlantNodeConfig config;
+  Flags flags(name,
+              "Simulates DB (sim/db/db.urdf, pelvis fixed) in MuJoCo 2.2 under a 420 Hz PD law on absolute\n"
+              "deadlines, tracking mimic/joint_command; publishes mimic/plant_state and, for every joint command\n"
+              "applied, a mimic/latency record with all its stage stamps.");
+  AddNodeFlags(flags, config.node, name);
+  flags.Int("substeps", &config.plant.pd.substeps, "physics steps per 420 Hz tick", 1, 64);
+  flags.Bool("self-collisions", &config.plant.pd.self_collisions, "contacts between DB's own links");
+  flags.Int("state-every", &config.state_every, "publish mimic/plant_state every N ticks", 1, 420);
+  flags.Double("hold-timeout", &config.plant.hold_timeout, "s without a command before reporting 'holding'", 0.001,
+               10.0);
+  flags.Int("rt-priority", &config.rt_priority, "SCHED_FIFO priority of the PD loop, 0 for the normal scheduler", 0,
+            99);
+  if (!ParseNodeFlags(flags, argc, argv, name)) return 0;
+
+  InstallStopHandler();
+  try {
+    const KinematicModel db = KinematicModel::Db();
+    PlantNode node(db, config);
+    std::printf("%s: domain %d, transport %s, PD 420 Hz, %d substeps, self-collisions %s, state every %d ticks\n",
+                name.c_str(), config.node.dds.domain, config.node.dds.transport.c_str(), config.plant.pd.substeps,
+                config.plant.pd.self_collisions ? "on" : "off", config.state_every);
+    std::fflush(stdout);
+    node.Run();
+    std::printf("%s\n", node.Summary().c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,104 @@
+#pragma once
+/// mimic-plant: mimic/joint_command -> PlantController (sim/plant: playout, 420 Hz PD, MuJoCo) ->
+/// mimic/plant_state and mimic/latency.
+///
+/// Threads:
+/// * Fast DDS delivers every joint command, stamped on arrival (plant_receive_ns), into a bounded
+///   queue (every command counts: each gets a latency record);
+/// * the PD loop (the thread that calls Run) ticks at 420 Hz on absolute deadlines (TickScheduler):
+///   it drains the queue into the playout, runs the PD tick, stamps plant_apply_ns for the commands
+///   the tick applied for the first time, and queues their latency records and the tick's state. It
+///   never waits on DDS, never allocates, never prints;
+/// * a publishing thread writes the records and the (decimated) states, and prints the status line:
+///   rate, commands dropped (gaps in JointCommand.seq: lost on the way or in a full queue), latency
+///   capture -> applied, PD period
+///   jitter, missed deadlines, tracking error.
+/// Latency records are made for tracking commands only (held commands carry no capture stamp).
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <thread>
+
+#include "core/kinematics/kinematic_model.h"
+#include "nodes/endpoint.h"
+#include "nodes/handover_queue.h"
+#include "nodes/node_options.h"
+#include "nodes/status.h"
+#include "nodes/topics.h"
+#include "sim/plant/plant_controller.h"
+#include "sim/plant/tick_scheduler.h"
+
+namespace mimic::nodes {
+
+struct PlantNodeConfig {
+  NodeOptions node;          ///< DDS, status, duration
+  PlantConfig plant;         ///< PD law, physics, playout, hold timeout
+  int state_every = 1;       ///< publish the state every N ticks (1: 420 Hz)
+  int rt_priority = 30;      ///< SCHED_FIFO priority of the PD loop, 1-99 (if permitted; else a warning
+                             ///< and the normal scheduler); 0 keeps the normal scheduler
+
+  /// Throws std::invalid_argument naming the field.
+  void Validate(int num_joints) const;
+};
+
+class PlantNode {
+ public:
+  /// Loads DB into MuJoCo and creates the participant, readers and writers. Throws DdsError,
+  /// MujocoLoadError or std::invalid_argument naming what is wrong.
+  PlantNode(const KinematicModel& db, const PlantNodeConfig& config);
+  ~PlantNode();
+
+  /// Runs the PD loop until a stop is requested or the configured duration has passed.
+  void Run();
+  /// One line with the totals of the run.
+  std::string Summary() const;
+
+  int64_t ticks() const { return ticks_.load(); }
+  int64_t missed_deadlines() const { return missed_.load(); }
+  uint64_t commands_received() const { return received_.load(); }
+  uint64_t latency_records() const { return records_.load(); }
+  const Reader<JointCommandTopic>& command_reader() const { return command_reader_; }
+
+ private:
+  struct Incoming {
+    msg::JointCommand command;
+    int64_t receive_ns = 0;
+  };
+  struct Pending {  // a tracking command waiting for the tick that applies it
+    int64_t vertex = 0;
+    msg::LatencyRecord record;
+  };
+
+  void RunTick(const Tick& tick);
+  void Publish();
+  void FillState(const Tick& tick);
+
+  const KinematicModel& db_;
+  PlantNodeConfig config_;
+  PlantController controller_;
+  MonotonicTickClock clock_;
+  TickScheduler scheduler_;
+  // hand-over queues (before the DDS entities, which use them from their threads)
+  HandoverQueue<Incoming, 128> incoming_;
+  HandoverQueue<msg::LatencyRecord, 512> records_out_;
+  HandoverQueue<msg::PlantState, 512> states_out_;
+  Participant participant_;
+  Reader<JointCommandTopic> command_reader_;
+  Writer<PlantStateTopic> state_writer_;
+  Writer<LatencyTopic> latency_writer_;
+  // the PD loop's own state
+  std::array<Pending, 128> pending_{};
+  size_t pending_head_ = 0, pending_count_ = 0;
+  msg::PlantState state_;
+  uint64_t last_command_seq_ = 0, last_source_seq_ = 0, record_seq_ = 0;
+  bool have_command_seq_ = false;
+  // counters shared with the publishing thread
+  std::atomic<int64_t> ticks_{0}, missed_{0};
+  std::atomic<uint64_t> received_{0}, lost_{0}, clamped_{0}, rejected_{0}, records_{0}, pending_overflows_{0};
+  std::atomic<bool> publishing_{true};
+  std::thread publisher_;
+};
+
+}  // namespace mimic::nodes
