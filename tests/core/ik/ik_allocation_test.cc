@@ -3,7 +3,8 @@
 // jump that re-initialise, strobe correction), counting every heap allocation of the process.
 //
 // This executable replaces the global operator new / delete, and also interposes malloc, calloc,
-// realloc and the aligned allocators: Eigen allocates with std::malloc, not operator new.
+// realloc and the aligned allocators: Eigen allocates with std::malloc, not operator new. Under
+// AddressSanitizer, which owns the allocator, there is no counting and the tests skip.
 
 #include <atomic>
 #include <cstdlib>
@@ -18,12 +19,19 @@
 #include "core/ik/motion_estimator.h"
 #include "tests/core/ik/ik_test_trial.h"
 
+#if defined(__SANITIZE_ADDRESS__)
+#define MIMIC_COUNT_ALLOCATIONS 0
+#else
+#define MIMIC_COUNT_ALLOCATIONS 1
+#endif
+
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<long> g_new_calls{0};
 std::atomic<long> g_malloc_calls{0};
 }  // namespace
 
+#if MIMIC_COUNT_ALLOCATIONS
 extern "C" {
 void* __libc_malloc(size_t);
 void* __libc_calloc(size_t, size_t);
@@ -83,6 +91,7 @@ void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+#endif
 
 namespace mimic {
 namespace {
@@ -96,6 +105,7 @@ struct Input {
 };
 
 TEST(IkAllocationTest, TheCounterSeesEigenAndOperatorNew) {
+  if (!MIMIC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   // guard against a counter that cannot fail
   g_new_calls = 0;
   g_malloc_calls = 0;
@@ -111,6 +121,7 @@ TEST(IkAllocationTest, TheCounterSeesEigenAndOperatorNew) {
 }
 
 TEST(IkAllocationTest, EstimateAllocatesNothingOverAThousandFrames) {
+  if (!MIMIC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   const KinematicModel model = KinematicModel::Db();
   ik_test::TrialOptions o;
   o.num_frames = kFrames;

@@ -123,10 +123,14 @@ TEST_F(MotionEstimatorTest, ResultCarriesTheSourceAndAllJoints) {
 
 TEST_F(MotionEstimatorTest, ColdStartAtAnArbitraryFrame) {
   MotionEstimator est(model(), trial().markers);
-  const IkResult& first = est.Estimate(Info(trial(), 537), trial().frames[537]);
+  // a copy: the next frames overwrite the estimator's result
+  const IkResult first = est.Estimate(Info(trial(), 537), trial().frames[537]);
   EXPECT_EQ(first.status, IkStatus::kReinitialised);
   EXPECT_LT(ik_test::JointRmsError(model(), trial().theta[537], first.theta), kMaxJointRms);
   const Accuracy acc = RunFrames(est, trial(), 538, trial().num_frames());
+  std::printf("[ measured ] cold start at 537: first frame %.3f deg, then joint RMS %.3f deg, median residual %.3f mm\n",
+              ik_test::JointRmsError(model(), trial().theta[537], first.theta) / kDeg, acc.rms() / kDeg,
+              acc.median_residual() * 1e3);
   EXPECT_LT(acc.rms(), kMaxJointRms);
   EXPECT_LT(acc.median_residual(), kMaxMedianResidual);
   EXPECT_EQ(acc.failed, 0);
@@ -144,6 +148,7 @@ TEST_F(MotionEstimatorTest, ColdStartsAlmostEverywhereLandOnTheTruth) {
     EXPECT_NE(r.status, IkStatus::kFailed) << "frame " << k;
     good += ik_test::JointRmsError(model(), trial().theta[k], r.theta) < kMaxJointRms;
   }
+  std::printf("[ measured ] cold starts within %.1f deg RMS: %d of %d\n", kMaxJointRms / kDeg, good, total);
   EXPECT_GE(good, kMinShare * total) << good << " of " << total;
 }
 
@@ -166,6 +171,8 @@ TEST_F(MotionEstimatorTest, DbLimitsHoldForAMotionBeyondThem) {
       at_limit += joint.mocap && (r.theta[j] == joint.lower || r.theta[j] == joint.upper);
     }
   }
+  std::printf("[ measured ] DB limits: %d joint-frames at a limit over %d frames, none beyond\n", at_limit,
+              beyond.num_frames());
   EXPECT_GT(at_limit, beyond.num_frames());  // the limits were pressed against, often
   // the same motion with human limits goes beyond DB's
   MotionEstimator human(model(), beyond.markers);
@@ -378,6 +385,19 @@ TEST_F(MotionEstimatorTest, ResetForgetsThePast) {
   EXPECT_EQ(est.stats().frames, 0);
   const IkResult& r = est.Estimate(Info(trial(), 20), trial().frames[20]);
   EXPECT_EQ(r.reinit_reason, IkReinitReason::kFirstFrame);
+}
+
+TEST_F(MotionEstimatorTest, AMovedEstimatorCarriesOn) {
+  // the estimator's parts point at one another; a move must keep them valid
+  std::vector<MotionEstimator> estimators;
+  estimators.emplace_back(model(), trial().markers);
+  RunFrames(estimators[0], trial(), 0, 100);
+  MotionEstimator moved = std::move(estimators[0]);
+  estimators.clear();
+  const IkResult& r = moved.Estimate(Info(trial(), 100), trial().frames[100]);
+  EXPECT_EQ(r.status, IkStatus::kOk);  // warm, from the state it had
+  const Accuracy acc = RunFrames(moved, trial(), 101, 300);
+  EXPECT_LT(acc.rms(), kMaxJointRms);
 }
 
 TEST_F(MotionEstimatorTest, WrongSizesThrow) {
