@@ -28,6 +28,7 @@ Sections 3-5) and writes it as YAML (atomically), with a scaled URDF beside it.
   --symmetric            left and right axis locations mirror each other
   --robust MM            Huber loss of this scale (mm) on marker residuals (outliers)
   --step N               use every N-th ROM frame (default 1)
+  --limit-margin DEG     widen the human limits by this much during calibration (default 5)
   --threads N            chain problems solved at once (default 2)
   --out MODEL.yaml       the model file to write
   --urdf FILE            the scaled URDF (default: MODEL.urdf beside the model)
@@ -135,6 +136,7 @@ int main(int argc, char** argv) {
       else if (a == "--reuse") reuse = value();
       else if (a == "--symmetric") opt.axes.symmetric = true;
       else if (a == "--robust") opt.axes.robust_loss = number(0.0) / 1000.0;
+      else if (a == "--limit-margin") opt.axes.limit_margin_deg = number(0.0);
       else if (a == "--step") opt.axes.frame_step = static_cast<int>(number(1.0));
       else if (a == "--threads") opt.axes.num_threads = static_cast<int>(number(1.0));
       else if (a == "--out") out = value();

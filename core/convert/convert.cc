@@ -1,0 +1,164 @@
+#include "core/convert/convert.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+namespace mimic {
+namespace {
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+const char* StatusName(IkStatus s) {
+  switch (s) {
+    case IkStatus::kOk: return "ok";
+    case IkStatus::kReinitialised: return "reinitialised";
+    case IkStatus::kHeld: return "held";
+    case IkStatus::kFailed: return "failed";
+  }
+  return "?";
+}
+
+// Writes through a temporary beside `path`, renamed over it when complete.
+void WriteAtomically(const std::string& path, const std::function<void(std::ostream&)>& body) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw std::runtime_error(path + ": cannot create " + tmp);
+    body(out);
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error(path + ": write failed");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot rename " + tmp + " to it");
+  }
+}
+
+}  // namespace
+
+std::vector<int> ModelColumns(const PerformerModel& model, const MarkerTrial& trial, const MarkerSet* set) {
+  std::vector<int> columns(model.markers.size(), -1);
+  MarkerMapping mapping;
+  if (set) mapping = MatchLabels(*set, trial.labels);
+  int found = 0;
+  for (size_t i = 0; i < model.markers.size(); ++i) {
+    const std::string& name = model.markers[i].name;
+    if (set) {
+      const int k = set->MarkerIndex(name);
+      columns[i] = k >= 0 ? mapping.marker_column[k] : -1;
+    } else {
+      for (int c = 0; c < trial.num_markers(); ++c) {
+        const std::string& l = trial.labels[c];
+        const size_t colon = l.rfind(':');
+        if (l == name || (colon != std::string::npos && l.compare(colon + 1, std::string::npos, name) == 0)) {
+          columns[i] = c;
+          break;
+        }
+      }
+    }
+    found += columns[i] >= 0;
+  }
+  if (found == 0) throw std::runtime_error(trial.source + ": none of the model's markers is in the trial");
+  return columns;
+}
+
+ConvertedTrial ConvertTrial(const PerformerModel& model, const MarkerTrial& trial, const std::vector<int>& columns,
+                            const IkOptions& options, const std::function<void(int, int)>& progress) {
+  MotionEstimator estimator(model.kinematics, model.BodyPoints(), options);
+  ConvertedTrial out;
+  out.frames.reserve(trial.num_frames());
+  Eigen::Matrix3Xd y(3, model.markers.size());
+  const int total = trial.num_frames();
+  for (int f = 0; f < total; ++f) {
+    for (size_t i = 0; i < columns.size(); ++i) {
+      y.col(i) = columns[i] >= 0 ? Eigen::Vector3d(trial.frames[f].col(columns[i])) : Eigen::Vector3d::Constant(kMissing);
+    }
+    IkFrameInfo info;
+    info.frame = f;
+    info.time = f / trial.rate_hz;
+    out.frames.push_back(estimator.Estimate(info, y));
+    if (progress && (f % 100 == 0 || f + 1 == total)) progress(f + 1, total);
+  }
+  out.stats = estimator.stats();
+  return out;
+}
+
+ConvertSummary Summarise(const ConvertedTrial& c, const KinematicModel& model, IkBounds bounds) {
+  ConvertSummary s;
+  std::vector<double> residual, iterations, solve;
+  for (const IkResult& r : c.frames) {
+    ++s.frames;
+    switch (r.status) {
+      case IkStatus::kOk: ++s.ok; break;
+      case IkStatus::kReinitialised: ++s.reinitialised; break;
+      case IkStatus::kHeld: ++s.held; break;
+      case IkStatus::kFailed: ++s.failed; break;
+    }
+    if (r.status == IkStatus::kOk || r.status == IkStatus::kReinitialised) {
+      residual.push_back(r.median_residual);
+      iterations.push_back(r.iterations);
+    }
+    solve.push_back(r.solve_time);
+    for (int j = 0; j < model.num_joints(); ++j) {
+      const Joint& jt = model.joint(j);
+      const double lo = bounds == IkBounds::kDb ? jt.lower : jt.human_lower;
+      const double hi = bounds == IkBounds::kDb ? jt.upper : jt.human_upper;
+      if (r.theta[j] < lo - 1e-9 || r.theta[j] > hi + 1e-9) ++s.joints_outside_limits;
+    }
+  }
+  s.residual_median = Percentile(residual, 50);
+  s.residual_p95 = Percentile(residual, 95);
+  s.iterations_median = Percentile(iterations, 50);
+  double sum = 0.0;
+  for (double i : iterations) sum += i;
+  s.iterations_mean = iterations.empty() ? 0.0 : sum / iterations.size();
+  s.solve_median = Percentile(solve, 50);
+  s.solve_p99 = Percentile(solve, 99);
+  return s;
+}
+
+void WriteJointsCsv(const ConvertedTrial& c, const MarkerTrial& trial, const KinematicModel& model,
+                    const std::string& path) {
+  WriteAtomically(path, [&](std::ostream& out) {
+    out << "frame,time,rx,ry,rz,dx,dy,dz";
+    for (const Joint& j : model.joints()) out << ',' << j.name;
+    out << '\n';
+    char buf[48];
+    for (size_t f = 0; f < c.frames.size(); ++f) {
+      const IkResult& r = c.frames[f];
+      out << trial.first_frame + static_cast<int>(f);
+      std::snprintf(buf, sizeof(buf), ",%.6f", f / trial.rate_hz);
+      out << buf;
+      for (int a = 0; a < 3; ++a) { std::snprintf(buf, sizeof(buf), ",%.9g", r.r_world_B[a]); out << buf; }
+      for (int a = 0; a < 3; ++a) { std::snprintf(buf, sizeof(buf), ",%.9g", r.p_world_B[a]); out << buf; }
+      for (int j = 0; j < model.num_joints(); ++j) { std::snprintf(buf, sizeof(buf), ",%.9g", r.theta[j]); out << buf; }
+      out << '\n';
+    }
+  });
+}
+
+void WriteSeriesCsv(const ConvertedTrial& c, const MarkerTrial& trial, const std::string& path) {
+  WriteAtomically(path, [&](std::ostream& out) {
+    out << "frame,time,status,residual_median_mm,residual_rms_mm,residual_max_mm,iterations,solve_us,markers_used\n";
+    char buf[256];
+    for (size_t f = 0; f < c.frames.size(); ++f) {
+      const IkResult& r = c.frames[f];
+      std::snprintf(buf, sizeof(buf), "%d,%.6f,%s,%.4f,%.4f,%.4f,%d,%.2f,%d\n", trial.first_frame + static_cast<int>(f),
+                    f / trial.rate_hz, StatusName(r.status), r.median_residual * 1e3, r.rms_residual * 1e3,
+                    r.max_residual * 1e3, r.iterations, r.solve_time * 1e6, r.markers_used);
+      out << buf;
+    }
+  });
+}
+
+}  // namespace mimic

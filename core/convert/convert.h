@@ -1,0 +1,52 @@
+#pragma once
+/// Offline conversion: a marker trial in, a joint trajectory out, through the same per-frame motion
+/// estimator the ik node runs (paper Section 6), with no DDS.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/capture/marker_trial.h"
+#include "core/ik/motion_estimator.h"
+#include "core/markerset/marker_set.h"
+#include "core/model/performer_model.h"
+
+namespace mimic {
+
+/// For each model marker, the trial column that carries it (-1: the trial lacks it). With a marker
+/// set, labels are matched through it (aliases, subject prefixes, ignore patterns); without one, by
+/// the model's marker names (exactly, or after a subject prefix "name:"). Throws std::runtime_error
+/// naming the trial when no model marker is found.
+std::vector<int> ModelColumns(const PerformerModel& model, const MarkerTrial& trial, const MarkerSet* set = nullptr);
+
+/// The estimate of every frame of a trial.
+struct ConvertedTrial {
+  std::vector<IkResult> frames;  ///< one per trial frame, in order
+  IkStats stats;
+};
+
+/// Runs the estimator over every frame of `trial`. `progress(done, total)` is called now and then.
+ConvertedTrial ConvertTrial(const PerformerModel& model, const MarkerTrial& trial, const std::vector<int>& columns,
+                            const IkOptions& options, const std::function<void(int, int)>& progress = {});
+
+/// Summary figures of a conversion (the paper's Fig. 4 and 5 as numbers).
+struct ConvertSummary {
+  int frames = 0, ok = 0, reinitialised = 0, held = 0, failed = 0;
+  double residual_median = 0.0, residual_p95 = 0.0;  ///< of the per-frame median marker residual (m)
+  double iterations_median = 0.0, iterations_mean = 0.0;
+  double solve_median = 0.0, solve_p99 = 0.0;         ///< per-frame solve time (s)
+  int joints_outside_limits = 0;  ///< frame-joints outside the bounds in force (expected 0)
+};
+ConvertSummary Summarise(const ConvertedTrial& converted, const KinematicModel& model, IkBounds bounds);
+
+/// Writes the joint trajectory as CSV, atomically: header `frame,time,rx,ry,rz,dx,dy,dz,<joints>`;
+/// frame in the file's numbering, time (s), root rotation vector (rad) and position (m) of B,
+/// then every joint of the model in its order (rad). Throws std::runtime_error naming the file.
+void WriteJointsCsv(const ConvertedTrial& converted, const MarkerTrial& trial, const KinematicModel& model,
+                    const std::string& path);
+
+/// Writes the per-frame series (frame, time, status, median/RMS/max residual in mm, iterations,
+/// solve time in us, markers used) as CSV, atomically.
+void WriteSeriesCsv(const ConvertedTrial& converted, const MarkerTrial& trial, const std::string& path);
+
+}  // namespace mimic

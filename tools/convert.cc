@@ -1,0 +1,132 @@
+// mimic-convert: a marker trial in, DB's joint trajectory out (paper Section 6), offline, through
+// the same estimator the ik node runs.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include "core/capture/capture_file.h"
+#include "core/convert/convert.h"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: mimic-convert --model MODEL.yaml --in TRIAL.c3d|.trc --out JOINTS.csv [options]
+
+Estimates the performer's root pose and DB's joint angles in every frame (warm-started bounded
+least squares, paper Eq. 9-10; Section 6 initialiser on the first frame, after gaps and when the
+residual jumps) and writes them as CSV: frame, time, rx ry rz (rad), dx dy dz (m), then the 30 DB
+joints in the model's order (rad).
+
+  --model FILE       performer model (mimic-calibrate)
+  --in FILE          C3D or TRC trial
+  --out FILE         joint trajectory CSV (written atomically)
+  --limits human|db  joint-angle bounds: the performer's (default) or DB's stricter ones
+  --markerset NAME   match the trial's labels through a marker set (aliases, prefixes)
+  --solver tiny|ceres
+  --report DIR       per-frame residual and iteration series (the paper's Fig. 4 and 5) as CSV,
+                     and PNG plots when python3 with matplotlib is present
+  --trc-y-up         the TRC trial is Y up (OpenSim)
+  -h, --help         this text
+)";
+
+void Progress(int done, int total) {
+  static const bool tty = isatty(STDERR_FILENO);
+  if (!tty) return;
+  const int width = 40, filled = total ? width * done / total : width;
+  std::fprintf(stderr, "\r[%.*s%*s] %d/%d frames", filled, "========================================", width - filled,
+               "", done, total);
+  if (done == total) std::fprintf(stderr, "\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string model_path, in, out, limits = "human", markerset, solver = "tiny", report;
+  mimic::TrcOptions trc;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << "mimic-convert: " << a << " needs a value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      return 0;
+    } else if (a == "--model") model_path = value();
+    else if (a == "--in") in = value();
+    else if (a == "--out") out = value();
+    else if (a == "--limits") limits = value();
+    else if (a == "--markerset") markerset = value();
+    else if (a == "--solver") solver = value();
+    else if (a == "--report") report = value();
+    else if (a == "--trc-y-up") trc.y_up_to_z_up = true;
+    else {
+      std::cerr << "mimic-convert: unknown option '" << a << "'\n(see mimic-convert --help)\n";
+      return 2;
+    }
+  }
+  if (model_path.empty() || in.empty() || out.empty()) {
+    std::cerr << "mimic-convert: --model, --in and --out are required\n(see mimic-convert --help)\n";
+    return 2;
+  }
+  if (limits != "human" && limits != "db") {
+    std::cerr << "mimic-convert: --limits: expected human or db, got '" << limits << "'\n";
+    return 2;
+  }
+  if (solver != "tiny" && solver != "ceres") {
+    std::cerr << "mimic-convert: --solver: expected tiny or ceres, got '" << solver << "'\n";
+    return 2;
+  }
+  try {
+    const mimic::PerformerModel model = mimic::LoadPerformerModel(model_path);
+    const mimic::MarkerTrial trial = mimic::ReadCaptureFile(in, trc);
+    for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
+    std::unique_ptr<mimic::MarkerSet> set;
+    if (!markerset.empty()) set = std::make_unique<mimic::MarkerSet>(mimic::LoadMarkerSet(markerset));
+    const std::vector<int> columns = mimic::ModelColumns(model, trial, set.get());
+    int missing = 0;
+    for (size_t i = 0; i < columns.size(); ++i) {
+      if (columns[i] < 0) {
+        std::cerr << "warning: " << in << " lacks the model's marker " << model.markers[i].name << "\n";
+        ++missing;
+      }
+    }
+    mimic::IkOptions options;
+    options.bounds = limits == "db" ? mimic::IkBounds::kDb : mimic::IkBounds::kHuman;
+    options.solver = solver == "ceres" ? mimic::IkSolver::kCeres : mimic::IkSolver::kTiny;
+    const mimic::ConvertedTrial c = mimic::ConvertTrial(model, trial, columns, options, Progress);
+    mimic::WriteJointsCsv(c, trial, model.kinematics, out);
+    const mimic::ConvertSummary s = mimic::Summarise(c, model.kinematics, options.bounds);
+    std::printf("%s: %d frames at %.1f Hz, %zu of %zu model markers\n", in.c_str(), s.frames, trial.rate_hz,
+                columns.size() - missing, columns.size());
+    std::printf("  status: %d ok, %d re-initialised, %d held, %d failed\n", s.ok, s.reinitialised, s.held, s.failed);
+    std::printf("  marker residual (per-frame median): median %.2f mm, 95th percentile %.2f mm\n",
+                s.residual_median * 1e3, s.residual_p95 * 1e3);
+    std::printf("  iterations per frame: median %.0f, mean %.1f (the paper: 7 and 10)\n", s.iterations_median,
+                s.iterations_mean);
+    std::printf("  solve time per frame: median %.1f us, p99 %.1f us\n", s.solve_median * 1e6, s.solve_p99 * 1e6);
+    std::printf("  joints outside the %s limits: %d\n", limits.c_str(), s.joints_outside_limits);
+    std::printf("wrote %s\n", out.c_str());
+    if (!report.empty()) {
+      std::filesystem::create_directories(report);
+      const std::string series = report + "/ik_series.csv";
+      mimic::WriteSeriesCsv(c, trial, series);
+      std::printf("wrote %s\n", series.c_str());
+      const std::string script = std::string(MIMIC_SOURCE_DIR) + "/tools/plot_ik_series.py";
+      // Debian's python3 carries python3-matplotlib; another python3 first on PATH may not
+      const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+      const std::string cmd = python + " '" + script + "' '" + series + "' '" + report + "'";
+      std::fflush(stdout);
+      if (std::system(cmd.c_str()) != 0) std::cerr << "mimic-convert: no plots (python3 with matplotlib needed)\n";
+    }
+    return s.failed > 0 ? 3 : 0;
+  } catch (const std::exception& e) {
+    std::cerr << "mimic-convert: " << e.what() << "\n";
+    return 1;
+  }
+}
