@@ -220,9 +220,10 @@ void MotionEstimator::Extrapolate(double time) {
   const double s = (time - t_1_) / (t_1_ - t_2_);
   for (size_t u = 3; u < x_.size(); ++u) x_[u] = x_previous_[u] + s * (x_previous_[u] - x_before_[u]);
   // root rotation on SO(3): R = (R_1 R_2^T)^s R_1, immune to the wrap of rotation vectors at pi
-  const Eigen::Matrix3d R_1 = RotationFromVector(Eigen::Vector3d(x_previous_[0], x_previous_[1], x_previous_[2]));
-  const Eigen::Matrix3d R_2 = RotationFromVector(Eigen::Vector3d(x_before_[0], x_before_[1], x_before_[2]));
-  const Eigen::Vector3d r = VectorFromRotation(RotationFromVector(s * VectorFromRotation(R_1 * R_2.transpose())) * R_1);
+  const Eigen::Matrix3d R_1 = RotationFromVector(Eigen::Map<const Eigen::Vector3d>(x_previous_.data()));
+  const Eigen::Matrix3d R_2 = RotationFromVector(Eigen::Map<const Eigen::Vector3d>(x_before_.data()));
+  const Eigen::Vector3d step = s * VectorFromRotation(R_1 * R_2.transpose());
+  const Eigen::Vector3d r = VectorFromRotation(RotationFromVector(step) * R_1);
   for (int k = 0; k < 3; ++k) x_[k] = r[k];
 }
 

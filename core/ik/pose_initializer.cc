@@ -20,7 +20,8 @@ constexpr double kIntersectionTolerance = 1e-6;
 
 // Points fixed in both segments that the joints of a group connect: two points on the axis of a
 // single joint, the common point of 2-3 intersecting axes, or none.
-std::vector<Eigen::Vector3d> SharedPoints(const std::vector<Eigen::Vector3d>& n, const std::vector<Eigen::Vector3d>& q) {
+std::vector<Eigen::Vector3d> SharedPoints(const std::vector<Eigen::Vector3d>& n,
+                                          const std::vector<Eigen::Vector3d>& q) {
   if (n.size() == 1) return {q[0], q[0] + kAxisPointSpacing * n[0]};
   // least-squares point nearest to all axes
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
@@ -191,7 +192,9 @@ PoseInitializer::Summary PoseInitializer::Initialize(std::span<const int> used,
         seg.dst.col(k) = neighbour.R_world_seg * c + neighbour.p_world_seg;
       }
     };
-    if (seg.parent >= 0 && segments_[seg.parent].fitted_by_markers) add_shared(segments_[seg.parent], seg.shared_points);
+    if (seg.parent >= 0 && segments_[seg.parent].fitted_by_markers) {
+      add_shared(segments_[seg.parent], seg.shared_points);
+    }
     for (int c : seg.children) {
       if (segments_[c].fitted_by_markers) add_shared(segments_[c], segments_[c].shared_points);
     }

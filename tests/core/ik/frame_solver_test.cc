@@ -36,7 +36,9 @@ class FrameSolverTest : public ::testing::TestWithParam<IkSolver> {
       p.x_true[c] = trial.r[k][c];
       p.x_true[3 + c] = trial.d[k][c];
     }
-    for (int e = 0; e < p.residual->num_estimated(); ++e) p.x_true[6 + e] = trial.theta[k][p.residual->EstimatedJoint(e)];
+    for (int e = 0; e < p.residual->num_estimated(); ++e) {
+      p.x_true[6 + e] = trial.theta[k][p.residual->EstimatedJoint(e)];
+    }
     return p;
   }
 
@@ -66,7 +68,9 @@ TEST_P(FrameSolverTest, SolvesANoiseFreeFrameFromAPerturbedStart) {
     std::vector<double> x = Perturbed(p);
     const FrameSolveSummary s = solver->Solve(x.data());
     EXPECT_GT(s.iterations, 0);
-    for (size_t u = 0; u < x.size(); ++u) EXPECT_NEAR(x[u], p.x_true[u], kExact) << "frame " << k << " unknown " << u;
+    for (size_t u = 0; u < x.size(); ++u) {
+      EXPECT_NEAR(x[u], p.x_true[u], kExact) << "frame " << k << " unknown " << u;
+    }
   }
 }
 
@@ -140,7 +144,9 @@ TEST(FrameSolverComparisonTest, TinySolverAndCeresAgreeWhereNoBoundIsActive) {
     std::vector<double> a = f.start[k], b = f.start[k];
     tiny->Solve(a.data());
     ceres->Solve(b.data());
-    for (size_t u = 0; u < a.size(); ++u) EXPECT_NEAR(a[u], b[u], kSolversAgree) << "frame " << 50 * k << " unknown " << u;
+    for (size_t u = 0; u < a.size(); ++u) {
+      EXPECT_NEAR(a[u], b[u], kSolversAgree) << "frame " << 50 * k << " unknown " << u;
+    }
   }
 }
 

@@ -158,7 +158,9 @@ TEST(IkAllocationTest, EstimateAllocatesNothingOverAThousandFrames) {
   g_new_calls = 0;
   g_malloc_calls = 0;
   g_counting = true;
-  for (size_t f = 0; f < inputs.size(); ++f) results[f] = est.Estimate(inputs[f].info, inputs[f].markers, offsets);
+  for (size_t f = 0; f < inputs.size(); ++f) {
+    results[f] = est.Estimate(inputs[f].info, inputs[f].markers, offsets);
+  }
   g_counting = false;
 
   EXPECT_EQ(g_new_calls.load(), 0);

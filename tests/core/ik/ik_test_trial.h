@@ -179,7 +179,8 @@ inline Trial MakeTrial(const KinematicModel& model, const TrialOptions& o = {}) 
 }
 
 /// Root-mean-square over frames and mocap joints of the joint-angle error (rad).
-inline double JointRmsError(const KinematicModel& model, const Eigen::VectorXd& truth, const Eigen::VectorXd& estimate) {
+template <typename Estimate>
+double JointRmsError(const KinematicModel& model, const Eigen::VectorXd& truth, const Estimate& estimate) {
   double sum = 0.0;
   int n = 0;
   for (int j = 0; j < model.num_joints(); ++j) {

@@ -35,7 +35,9 @@ class MarkerResidualTest : public ::testing::Test {
       x[k] = 1.2 * u(rng);
       x[3 + k] = u(rng);
     }
-    for (int e = 0; e < res.num_estimated(); ++e) x[6 + e] = res.lower()[6 + e] + s(rng) * (res.upper()[6 + e] - res.lower()[6 + e]);
+    for (int e = 0; e < res.num_estimated(); ++e) {
+      x[6 + e] = res.lower()[6 + e] + s(rng) * (res.upper()[6 + e] - res.lower()[6 + e]);
+    }
     return x;
   }
 

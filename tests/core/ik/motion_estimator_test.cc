@@ -49,8 +49,9 @@ IkFrameInfo Info(const ik_test::Trial& trial, int k) { return {.frame = k, .time
 Accuracy RunFrames(MotionEstimator& est, const ik_test::Trial& trial, int first, int last, bool strobe = false) {
   Accuracy acc;
   for (int k = first; k < last; ++k) {
-    const IkResult& r = est.Estimate(Info(trial, k), trial.frames[k],
-                                     strobe ? std::span<const double>(trial.strobe_offsets) : std::span<const double>{});
+    const std::span<const double> offsets =
+        strobe ? std::span<const double>(trial.strobe_offsets) : std::span<const double>{};
+    const IkResult& r = est.Estimate(Info(trial, k), trial.frames[k], offsets);
     acc.Add(est.model(), trial.theta[k], r);
   }
   return acc;
@@ -92,7 +93,8 @@ TEST_P(MotionEstimatorSolverTest, TracksTheExpressiveTrial) {
   EXPECT_EQ(est.stats().held, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothSolvers, MotionEstimatorSolverTest, ::testing::Values(IkSolver::kTiny, IkSolver::kCeres),
+INSTANTIATE_TEST_SUITE_P(BothSolvers, MotionEstimatorSolverTest,
+                         ::testing::Values(IkSolver::kTiny, IkSolver::kCeres),
                          [](const auto& info) { return info.param == IkSolver::kTiny ? "Tiny" : "Ceres"; });
 
 TEST_F(MotionEstimatorTest, ResultCarriesTheSourceAndAllJoints) {
@@ -128,7 +130,8 @@ TEST_F(MotionEstimatorTest, ColdStartAtAnArbitraryFrame) {
   EXPECT_EQ(first.status, IkStatus::kReinitialised);
   EXPECT_LT(ik_test::JointRmsError(model(), trial().theta[537], first.theta), kMaxJointRms);
   const Accuracy acc = RunFrames(est, trial(), 538, trial().num_frames());
-  std::printf("[ measured ] cold start at 537: first frame %.3f deg, then joint RMS %.3f deg, median residual %.3f mm\n",
+  std::printf("[ measured ] cold start at 537: first frame %.3f deg, then joint RMS %.3f deg, "
+              "median residual %.3f mm\n",
               ik_test::JointRmsError(model(), trial().theta[537], first.theta) / kDeg, acc.rms() / kDeg,
               acc.median_residual() * 1e3);
   EXPECT_LT(acc.rms(), kMaxJointRms);
@@ -237,7 +240,9 @@ TEST_F(MotionEstimatorTest, ADivergedSolutionIsReinitialisedNotPropagated) {
   EXPECT_EQ(est.stats().reinit_residual, 1);
   // and the new posture is tracked from there on
   Accuracy after;
-  for (int k = 1; k < other.num_frames(); ++k) after.Add(model(), other.theta[k], est.Estimate(Info(trial(), 100 + k), other.frames[k]));
+  for (int k = 1; k < other.num_frames(); ++k) {
+    after.Add(model(), other.theta[k], est.Estimate(Info(trial(), 100 + k), other.frames[k]));
+  }
   EXPECT_LT(after.rms(), kMaxJointRms);
   EXPECT_EQ(after.failed, 0);
 }
@@ -339,8 +344,8 @@ TEST_F(MotionEstimatorTest, StrobeCorrectionRemovesTheSamplingSkew) {
   MotionEstimator corrected(model(), strobed.markers, corrected_options);
   const Accuracy without = RunFrames(plain, strobed, 0, strobed.num_frames(), true);
   const Accuracy with = RunFrames(corrected, strobed, 0, strobed.num_frames(), true);
-  std::printf("[ measured ] strobe skew: joint RMS %.3f deg uncorrected, %.3f deg corrected\n", without.rms() / kDeg,
-              with.rms() / kDeg);
+  std::printf("[ measured ] strobe skew: joint RMS %.3f deg uncorrected, %.3f deg corrected\n",
+              without.rms() / kDeg, with.rms() / kDeg);
   EXPECT_LT(with.rms(), kMaxJointRms);
   EXPECT_LT(with.rms(), 0.5 * without.rms());
   EXPECT_LT(with.median_residual(), kMaxMedianResidual);

@@ -16,7 +16,8 @@ constexpr double kNoisyAngle = 1.0 * kDeg; // 0.2 mm noise on markers 5-10 cm fr
 
 class PoseInitializerTest : public ::testing::Test {
  protected:
-  PoseInitializerTest() : markers_(ik_test::MakeMarkers(model_)), residual_(model_, markers_, {}, IkBounds::kHuman) {}
+  PoseInitializerTest()
+      : markers_(ik_test::MakeMarkers(model_)), residual_(model_, markers_, {}, IkBounds::kHuman) {}
 
   // Truth of frame k of a noise-free, fully visible trial, and the unknowns the initialiser writes.
   struct Frame {
@@ -34,7 +35,9 @@ class PoseInitializerTest : public ::testing::Test {
       f.x_true[c] = trial.r[k][c];
       f.x_true[3 + c] = trial.d[k][c];
     }
-    for (int e = 0; e < residual_.num_estimated(); ++e) f.x_true[6 + e] = trial.theta[k][residual_.EstimatedJoint(e)];
+    for (int e = 0; e < residual_.num_estimated(); ++e) {
+      f.x_true[6 + e] = trial.theta[k][residual_.EstimatedJoint(e)];
+    }
     return f;
   }
 
@@ -77,7 +80,9 @@ TEST_F(PoseInitializerTest, NoiseFreeFullyVisibleFramesAreRecoveredExactly) {
     EXPECT_EQ(s.segments_fitted, 13);
     EXPECT_EQ(s.joints_solved, 22);
     EXPECT_TRUE(s.root_from_fit);
-    for (int u = 0; u < residual_.num_unknowns(); ++u) EXPECT_NEAR(x[u], f.x_true[u], kExact) << "frame " << k << " unknown " << u;
+    for (int u = 0; u < residual_.num_unknowns(); ++u) {
+      EXPECT_NEAR(x[u], f.x_true[u], kExact) << "frame " << k << " unknown " << u;
+    }
   }
 }
 
@@ -113,7 +118,8 @@ TEST_F(PoseInitializerTest, AnUnfittableSegmentLeavesItsJointsAtTheDefaults) {
   std::vector<double> x(residual_.num_unknowns());
   const Frame f = MakeFrame(150);
   const std::vector<int> head = MarkersOn(BodyPart::kHead);
-  const PoseInitializer::Summary s = init.Initialize(AllBut({head[0], head[1]}), f.y, defaults.data(), false, x.data());
+  const PoseInitializer::Summary s =
+      init.Initialize(AllBut({head[0], head[1]}), f.y, defaults.data(), false, x.data());
   EXPECT_EQ(s.segments_fitted, 12);
   EXPECT_EQ(x[Unknown("neck_yaw")], 0.123);
   EXPECT_EQ(x[Unknown("neck_pitch")], 0.0);
@@ -132,7 +138,8 @@ TEST_F(PoseInitializerTest, RootComesFromThePelvisWhenTheTorsoIsHidden) {
   const Frame f = MakeFrame(90);
   std::vector<int> hidden;
   for (BodyPart p : {BodyPart::kTorso, BodyPart::kHead, BodyPart::kLeftUpperArm, BodyPart::kRightUpperArm,
-                     BodyPart::kLeftLowerArm, BodyPart::kRightLowerArm, BodyPart::kLeftHand, BodyPart::kRightHand}) {
+                     BodyPart::kLeftLowerArm, BodyPart::kRightLowerArm, BodyPart::kLeftHand,
+                     BodyPart::kRightHand}) {
     for (int i : MarkersOn(p)) hidden.push_back(i);
   }
   const PoseInitializer::Summary s = init.Initialize(AllBut(hidden), f.y, zeros.data(), false, x.data());
