@@ -76,10 +76,12 @@ mkdir -p "$run_dir" || die "cannot create $run_dir"
 
 common=(--transport "$transport" --domain "$domain")
 declare -A args
-args[plant]="--model $model"
+# real-time priorities (SCHED_FIFO; needs root, else the nodes say so and run normally): the PD loop
+# highest, then the replayer's clock, then ik and limiter
+args[plant]="--rt-priority 80"
 args[limiter]=""
-args[ik]="--model $model"
-args[replayer]="--trial $trial --model $model --noise-mm $noise --occlusion $occlusion --wait 10"
+args[ik]="--model $model --rt-priority 60 --strobe-correction"
+args[replayer]="--trial $trial --model $model --noise-mm $noise --occlusion $occlusion --wait 10 --rt-priority 70"
 [ $loop -eq 1 ] && args[replayer]+=" --loop"
 [ -n "$seconds" ] && args[replayer]+=" --seconds $seconds"
 
