@@ -2,9 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <pthread.h>
-#include <sched.h>
+
+#include "nodes/realtime.h"
 
 namespace mimic::nodes {
 
@@ -44,13 +43,9 @@ PlantNode::~PlantNode() {
 void PlantNode::Run() {
   publishing_ = true;
   publisher_ = std::thread([this] { Publish(); });
-  if (config_.rt_priority > 0) {
-    sched_param param{};
-    param.sched_priority = config_.rt_priority;
-    if (const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); err != 0) {
-      std::fprintf(stderr, "%s: cannot run the PD loop at SCHED_FIFO %d (%s); using the normal scheduler\n",
-                   config_.node.dds.name.c_str(), config_.rt_priority, std::strerror(err));
-    }
+  if (const std::string failed = EnterRealtime(config_.rt_priority); !failed.empty()) {
+    std::fprintf(stderr, "%s: the PD loop runs at normal priority (%s)\n", config_.node.dds.name.c_str(),
+                 failed.c_str());
   }
   const int64_t start_ns = clock_.NowNs() + 10'000'000;
   const int64_t stop_ns = config_.node.duration > 0 ? start_ns + SecondsToNs(config_.node.duration) : INT64_MAX;
@@ -85,7 +80,6 @@ void PlantNode::RunTick(const Tick& tick) {
                                                  static_cast<double>(c.period_ns()) * 1e-9, &clamped);
     if (clamped > 0) clamped_.fetch_add(1, std::memory_order_relaxed);
     if (c.status() == msg::COMMAND_TRACKING) {
-      last_source_seq_ = c.source_seq();
       if (pending_count_ == pending_.size()) {  // cannot happen with the playout's 32 vertices
         pending_head_ = (pending_head_ + 1) % pending_.size();
         --pending_count_;
@@ -119,6 +113,8 @@ void PlantNode::RunTick(const Tick& tick) {
     p.record.superseded(p.vertex < current);
     p.record.stamps().plant_apply_ns(applied_ns);
     records_out_.Push(p.record);
+    state_.source_seq(p.record.source_seq());
+    state_.stamps(p.record.stamps());
     pending_head_ = (pending_head_ + 1) % pending_.size();
     --pending_count_;
   }
@@ -134,7 +130,6 @@ void PlantNode::FillState(const Tick& tick) {
   state_.wake_ns(tick.wake_ns);
   state_.sim_time(controller_.plant().time());
   state_.command_seq(last_command_seq_);
-  state_.source_seq(last_source_seq_);
   state_.holding(controller_.holding());
   state_.num_joints(static_cast<uint32_t>(n));
   std::copy_n(controller_.position().begin(), n, state_.position().begin());

@@ -36,8 +36,9 @@ struct PlantNodeConfig {
   NodeOptions node;          ///< DDS, status, duration
   PlantConfig plant;         ///< PD law, physics, playout, hold timeout
   int state_every = 1;       ///< publish the state every N ticks (1: 420 Hz)
-  int rt_priority = 30;      ///< SCHED_FIFO priority of the PD loop, 1-99 (if permitted; else a warning
-                             ///< and the normal scheduler); 0 keeps the normal scheduler
+  int rt_priority = 30;      ///< SCHED_FIFO priority of the PD loop, 1-99, with memory locked
+                             ///< (EnterRealtime; if not permitted, a warning and the normal
+                             ///< scheduler); 0 keeps the normal scheduler
 
   /// Throws std::invalid_argument naming the field.
   void Validate(int num_joints) const;
@@ -92,7 +93,7 @@ class PlantNode {
   std::array<Pending, 128> pending_{};
   size_t pending_head_ = 0, pending_count_ = 0;
   msg::PlantState state_;
-  uint64_t last_command_seq_ = 0, last_source_seq_ = 0, record_seq_ = 0;
+  uint64_t last_command_seq_ = 0, record_seq_ = 0;
   bool have_command_seq_ = false;
   // counters shared with the publishing thread
   std::atomic<int64_t> ticks_{0}, missed_{0};

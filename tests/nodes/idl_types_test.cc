@@ -1,6 +1,8 @@
 // The generated mimic_msgs types: every field survives CDR serialisation (fastddsgen 2.3.0 has bugs
 // for some IDL constructs, see idl/performer_model.idl), type names follow DESIGN section 4, and the
 // stream types are plain and bounded (data-sharing).
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -96,6 +98,7 @@ TEST(IdlTypes, PlantStateAndLatencyRecordRoundTrip) {
   s.sim_time(1.0);
   s.command_seq(7);
   s.source_seq(8);
+  Fill(s.stamps(), 500);
   s.holding(true);
   s.num_joints(30);
   for (int j = 0; j < 32; ++j) {
@@ -132,7 +135,9 @@ TEST(IdlTypes, PerformerModelRoundTripsWithEveryMarkerName) {
   m.rate_hz(120.0);
   m.num_markers(128);
   for (int i = 0; i < 128; ++i) {
-    m.markers()[i].name("M" + std::to_string(i));
+    char name[8];
+    std::snprintf(name, sizeof name, "M%d", i);  // (GCC 12 warns falsely on "M" + std::to_string)
+    m.markers()[i].name(name);
     m.markers()[i].part(static_cast<int16_t>(i % 16 - 1));
   }
   m.model_yaml("joints: {}\n");
