@@ -15,7 +15,7 @@
 ///  * their bodies are adjacent: one is the nearest collidable ancestor of the other. A multi-axis
 ///    joint of DB is a chain of revolute joints through small intermediate links without geometry,
 ///    so "adjacent" skips over bodies that have no collidable geom. For sim/db/db.urdf this
-///    excludes exactly 14 body pairs (ExcludedBodyPairs() lists them, tests/sim/planning checks):
+///    excludes exactly 14 body pairs (excluded_body_pairs() lists them; tests/sim/planning checks):
 ///      pelvis-torso (waist, through waist_link1/2), torso-head (neck, through neck_link1/2),
 ///      torso-l_upper_arm and torso-r_upper_arm (shoulders, through *_shoulder_link1/2),
 ///      pelvis-l_upper_leg and pelvis-r_upper_leg (hips, through *_hip_link),

@@ -94,9 +94,8 @@ TEST(CollisionChecker, MarginIsTheClearanceInMetres) {
 TEST(CollisionChecker, NamesTheBodiesOfAHandInTheTorso) {
   const KinematicModel db = KinematicModel::Db();
   CollisionChecker checker(db);
-  // right arm forward and across, elbow bent: the forearm and hand cut through the chest
-  const Eigen::VectorXd q = Posture(
-      db, {{"r_shoulder_flex", 60}, {"r_shoulder_abd", -10}, {"r_shoulder_rot", -60}, {"r_elbow", 120}});
+  // right arm hanging, turned in, elbow folded: the forearm and hand cut into the belly
+  const Eigen::VectorXd q = Posture(db, {{"r_shoulder_abd", -9}, {"r_shoulder_rot", -60}, {"r_elbow", 134}});
   const std::vector<ShapeContact> contacts = checker.Contacts(q, 0.0);
   ASSERT_FALSE(contacts.empty());
   bool torso = false;
