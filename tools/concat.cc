@@ -50,7 +50,8 @@ During a transition the root pose moves (slerp) from one clip's to the next's.
   --margin M              clearance (m) the transitions keep between DB's shapes (default 0.01)
   --velocity-scale F      fraction of DB's velocity limits for transitions, (0, 1] (default 1)
   --acceleration-scale F  fraction of DB's acceleration limits, (0, 1] (default 1)
-  --solve-time S          planning budget per transition (s, default 1)
+  --solve-time S          search budget per transition (s, default 1)
+  --simplify-time S       path shortening budget per transition (s, default 0.05)
   --planner NAME          RRTConnect (default), BiEST, BKPIECE1, LBKPIECE1, STRIDE
   --seed N                seed the planner (same input, same output); default: unseeded
   --model FILE            MuJoCo model of DB with static obstacles (default sim/db/db.urdf)
@@ -66,7 +67,7 @@ struct ConcatConfig {
   std::string out;                 ///< --out
   mimic::ConcatOptions concat;     ///< --rate, --pause, --from-zero, --to-zero, --clamp-to-limits
   mimic::PlannerOptions planner;   ///< --margin, --velocity-scale, --acceleration-scale, --solve-time,
-                                   ///< --planner, --seed, --model
+                                   ///< --simplify-time, --planner, --seed, --model
 };
 
 /// Thrown for bad usage (exit status 2).
@@ -110,6 +111,8 @@ ConcatConfig ParseArgs(int argc, char** argv) {
       config.planner.acceleration_scale = Number(arg, value());
     } else if (arg == "--solve-time") {
       config.planner.solve_time = Number(arg, value());
+    } else if (arg == "--simplify-time") {
+      config.planner.simplify_time = Number(arg, value());
     } else if (arg == "--planner") {
       try {
         config.planner.algorithm = mimic::ParsePlannerAlgorithm(value());

@@ -54,9 +54,13 @@ class ClipConcat : public ::testing::Test {
     return path;
   }
 
+  // Seeded, and budgets far above what the requests take (a few ms), so that the paths do not
+  // depend on the machine's load.
   PlannerOptions Seeded() const {
     PlannerOptions o;
     o.seed = kSeed;
+    o.solve_time = 5.0;
+    o.simplify_time = 5.0;
     return o;
   }
 
@@ -228,7 +232,7 @@ TEST_F(ClipConcat, ExecutableJoinsTheClipsLikeTheLibrary) {
   const std::string b = WriteStandingClip("back", HandBehindBack(db_), 0.5);
   const std::string out = (dir_ / "joined.csv").string();
   const std::string cmd = exe.string() + " " + a + " " + b + " --out " + out + " --seed " + std::to_string(kSeed) +
-                          " --from-zero > " + (dir_ / "log.txt").string() + " 2>&1";
+                          " --solve-time 5 --simplify-time 5 --from-zero > " + (dir_ / "log.txt").string() + " 2>&1";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));
   ASSERT_EQ(WEXITSTATUS(status), 0) << cmd;

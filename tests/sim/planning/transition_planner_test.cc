@@ -24,9 +24,13 @@ constexpr double kLimitTol = 1e-9;       // relative slack on velocity / acceler
 constexpr double kTick = 1.0 / 420.0;    // s: the plant's PD period
 constexpr std::uint32_t kSeed = 42;
 
+// Seeded, and budgets far above what the requests take (a few ms), so that the paths do not
+// depend on the machine's load.
 PlannerOptions Seeded() {
   PlannerOptions o;
   o.seed = kSeed;
+  o.solve_time = 5.0;
+  o.simplify_time = 5.0;
   return o;
 }
 
