@@ -22,6 +22,7 @@
 /// (the tests check every planned path every 1 deg with margin 0).
 ///
 /// Threads: a planner owns its MuJoCo model and data and its OMPL objects; one planner per thread.
+/// Making the first planner turns OMPL's console messages below warnings off (process-wide).
 /// Plan() takes milliseconds: call it off the real-time loop and hand the JointTrajectory over
 /// (sampling it is const and allocation-free).
 ///
