@@ -99,6 +99,12 @@ TEST_F(MarkerResidualTest, JacobianMatchesCentralDifferences) {
 }
 
 TEST_F(MarkerResidualTest, CeresGradientCheckerAcceptsTheCostFunction) {
+#if defined(__SANITIZE_ADDRESS__)
+  // ProbeResults holds Eigen matrices that libceres (built without the sanitizer) allocates with
+  // malloc, and that this executable frees with Eigen's own aligned allocator: Eigen stops trusting
+  // malloc's alignment under AddressSanitizer. The central-difference test above still runs.
+  GTEST_SKIP() << "ceres::GradientChecker cannot be used across the AddressSanitizer boundary";
+#endif
   MarkerResidual res(model_, markers_, weights_, IkBounds::kHuman);
   std::mt19937 rng(10);
   std::vector<int> used;
