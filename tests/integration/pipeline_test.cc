@@ -1,0 +1,204 @@
+// The whole pipeline as real processes over DDS (shared memory on loopback): mimic-plant,
+// mimic-limiter, mimic-ik and mimic-replayer on the bundled synthetic clip for 10 s, watched by a
+// DDS subscriber of this test.
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fcntl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "core/kinematics/kinematic_model.h"
+#include "nodes/clock.h"
+#include "nodes/endpoint.h"
+#include "nodes/participant.h"
+#include "nodes/topics.h"
+
+namespace mimic::nodes {
+namespace {
+
+constexpr int kDomain = 121;
+constexpr double kReplaySeconds = 10.0;
+constexpr double kReachedFraction = 0.99;           // frames that must reach the plant
+constexpr double kTrackingRmsLimit = 2.0 * M_PI / 180.0;  // after the first second
+constexpr double kLimitTolerance = 1e-9;            // rad
+
+const std::string kBin = std::string(MIMIC_BINARY_DIR) + "/bin/";
+const std::string kData = std::string(MIMIC_BINARY_DIR) + "/data/synthetic/";
+
+struct Process {
+  std::string name;
+  pid_t pid = -1;
+  std::string log;
+  int status = -1;
+};
+
+Process Start(const std::string& name, const std::vector<std::string>& args) {
+  Process p{name, -1, ::testing::TempDir() + "/pipeline_" + name + ".log", -1};
+  std::vector<std::string> argv_s{kBin + "mimic-" + name};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t parent = getpid();
+  p.pid = fork();
+  if (p.pid == 0) {
+    // the child dies with the test, whatever way the test ends
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);
+    const int fd = open(p.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  EXPECT_GT(p.pid, 0) << "cannot start " << argv[0];
+  return p;
+}
+
+// Waits for the process to exit within `seconds`; false if it is still running.
+bool WaitExit(Process& p, double seconds) {
+  const int64_t deadline = MonotonicNs() + SecondsToNs(seconds);
+  while (MonotonicNs() < deadline) {
+    if (waitpid(p.pid, &p.status, WNOHANG) == p.pid) return true;
+    SleepUntilNs(MonotonicNs() + 20'000'000);
+  }
+  return false;
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(Pipeline, FourProcessesOnTheBundledClip) {
+  ASSERT_EQ(access((kData + "performer.yaml").c_str(), R_OK), 0) << "the build generates " << kData;
+  const KinematicModel db = KinematicModel::Db();
+
+  // this test's own subscriber: latency records, joint commands, plant states
+  ParticipantOptions o;
+  o.domain = kDomain;
+  o.name = "pipeline-test";
+  Participant participant(o);
+  std::mutex mutex;
+  std::vector<msg::LatencyRecord> records;
+  std::vector<std::pair<uint64_t, double>> tracking;  // (tick, rms)
+  uint64_t commands = 0, outside_limits = 0;
+  std::string first_outside;
+  Reader<LatencyTopic> latency(participant, [&](const msg::LatencyRecord& r, int64_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    records.push_back(r);
+  });
+  Reader<JointCommandTopic> command_reader(participant, [&](const msg::JointCommand& c, int64_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++commands;
+    for (int j = 0; j < db.num_joints(); ++j) {
+      const double q = c.position()[j];
+      if (q < db.joint(j).lower - kLimitTolerance || q > db.joint(j).upper + kLimitTolerance) {
+        if (!outside_limits++) first_outside = db.joint(j).name + " = " + std::to_string(q);
+      }
+    }
+  });
+  Reader<PlantStateTopic> state_reader(participant, [&](const msg::PlantState& s, int64_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!s.holding() && s.source_seq() > 0) tracking.emplace_back(s.seq(), s.tracking_error_rms());
+  });
+
+  const std::vector<std::string> dds{"--domain", std::to_string(kDomain), "--transport", "shm"};
+  auto with = [&](std::vector<std::string> a) {
+    a.insert(a.end(), dds.begin(), dds.end());
+    return a;
+  };
+  std::vector<Process> nodes;
+  nodes.push_back(Start("plant", with({"--status-period", "2"})));
+  nodes.push_back(Start("limiter", with({"--status-period", "2"})));
+  nodes.push_back(Start("ik", with({"--model", kData + "performer.yaml", "--strobe-correction", "--status-period", "2"})));
+  Process replayer = Start("replayer", with({"--trial", kData + "dance.c3d", "--model", kData + "performer.yaml",
+                                             "--noise-mm", "0.2", "--occlusion", "0.02", "--seconds",
+                                             std::to_string(kReplaySeconds), "--wait", "20", "--status-period", "2"}));
+
+  // the replay ends by itself; then every other node stops cleanly on SIGINT
+  const bool replay_ended = WaitExit(replayer, kReplaySeconds + 40.0);
+  SleepUntilNs(MonotonicNs() + 500'000'000);  // the last commands reach the plant
+  for (Process& p : nodes) kill(p.pid, SIGINT);
+  for (Process& p : nodes) {
+    if (!WaitExit(p, 10.0)) {
+      kill(p.pid, SIGKILL);
+      WaitExit(p, 5.0);
+      ADD_FAILURE() << p.name << " did not stop on SIGINT; log:\n" << Read(p.log);
+    }
+  }
+  if (!replay_ended) {
+    kill(replayer.pid, SIGKILL);
+    WaitExit(replayer, 5.0);
+  }
+  ASSERT_TRUE(replay_ended) << "the replayer did not finish; log:\n" << Read(replayer.log);
+  nodes.push_back(replayer);
+  for (const Process& p : nodes) {
+    EXPECT_TRUE(WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0)
+        << p.name << " exit status " << p.status << "; log:\n" << Read(p.log);
+  }
+
+  // frames the replayer published, from its last line
+  std::smatch m;
+  const std::string rlog = Read(replayer.log);
+  ASSERT_TRUE(std::regex_search(rlog, m, std::regex("published ([0-9]+) frames"))) << rlog;
+  const uint64_t published = std::stoull(m[1]);
+  EXPECT_GE(published, static_cast<uint64_t>(0.9 * kReplaySeconds * 4600.0 / 48.0));
+
+  std::lock_guard<std::mutex> lock(mutex);
+  // every frame reaches the plant (by sequence number), with every stage stamp in order
+  std::set<uint64_t> reached, complete;
+  for (const msg::LatencyRecord& r : records) {
+    reached.insert(r.source_seq());
+    const auto& s = r.stamps();
+    const int64_t chain[] = {s.capture_ns(),     s.publish_ns(),       s.ik_start_ns(),   s.ik_done_ns(),
+                             s.limiter_done_ns(), s.plant_receive_ns(), s.plant_apply_ns()};
+    bool ordered = chain[0] > 0;
+    for (int i = 1; i < 7; ++i) ordered &= chain[i] >= chain[i - 1];
+    if (ordered) complete.insert(r.source_seq());
+  }
+  RecordProperty("frames_published", std::to_string(published));
+  RecordProperty("frames_reached_plant", std::to_string(reached.size()));
+  EXPECT_GE(reached.size(), kReachedFraction * published) << records.size() << " records";
+  EXPECT_GE(complete.size(), kReachedFraction * published) << "records with all stamps in order";
+
+  // no command outside DB's limits
+  EXPECT_GT(commands, published / 2);
+  EXPECT_EQ(outside_limits, 0u) << "first: " << first_outside;
+
+  // tracking error after the first second of tracking (420 ticks)
+  ASSERT_FALSE(tracking.empty());
+  const uint64_t first_tick = tracking.front().first;
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& [tick, rms] : tracking) {
+    if (tick < first_tick + 420) continue;
+    sum += rms * rms;
+    ++n;
+  }
+  ASSERT_GT(n, 1000);
+  const double rms = std::sqrt(sum / n);
+  RecordProperty("tracking_rms_deg", std::to_string(rms * 180.0 / M_PI));
+  EXPECT_LT(rms, kTrackingRmsLimit);
+  std::printf("pipeline: %llu frames published, %zu reached the plant, %zu with all stamps in order, "
+              "%llu commands, tracking RMS %.3f deg\n",
+              static_cast<unsigned long long>(published), reached.size(), complete.size(),
+              static_cast<unsigned long long>(commands), rms * 180.0 / M_PI);
+}
+
+}  // namespace
+}  // namespace mimic::nodes
