@@ -37,16 +37,20 @@
 ///
 /// Solver (IkOptions::solver): ceres::TinySolver with projected bounds (tiny_frame_solver.h), chosen
 /// by measurement (tests/bench/ik_benchmark.cc: DB's model, 46 markers, 120 Hz, 0.2 mm noise, 5 %
-/// occlusion, warm-started, Release; this 2-core machine at a load average of 8, so the wall-time
-/// p99 is dominated by preemption):
-///   TinySolver,   human limits: median 70 us, p99 4.2 ms (CPU time p99 196 us), 2 / 2.01
-///                 iterations (median / mean), no allocation;
-///   ceres::Solve, human limits: median 187 us, p99 8.1 ms (CPU time p99 393 us), 2 / 2.01
-///                 iterations, about 290 heap allocations per frame;
-///   with DB's limits (active bounds): TinySolver median 108 us, 2 / 3.2 iterations; ceres::Solve
-///   median 1.4 ms, 5 / 9.4 iterations, and it stops at a higher cost (its projected step stalls
-///   on active bounds; frame_solver_test.cc checks TinySolver's bounded optimality conditions).
-/// Both reach the same solution where no bound is active.
+/// occlusion, warm-started, Release, this 2-core machine busy with other builds, load average 5-8;
+/// run SCHED_FIFO, as the nodes can, so that the p99 is the solve's and not the scheduler's):
+///   TinySolver,   human limits: median 65 us, p99 134 us; iterations 2 / 2.01 (median / mean),
+///                 against the paper's 7 / 10 with lsqnonlin; no heap allocation;
+///   ceres::Solve, human limits: median 160 us, p99 293 us; iterations 2 / 2.01; about 290 heap
+///                 allocations per frame (operator new and malloc, inside ceres::Solve);
+///   with DB's limits (active bounds): TinySolver median 76 us, p99 405 us, 2 / 3.2 iterations;
+///                 ceres::Solve median 922 us, p99 3.9 ms, 5 / 9.3 iterations, and a higher cost
+///                 (RMS residual 16.1 against 14.9 mm): its projected step stalls on active bounds,
+///                 while TinySolver meets the bounded optimality conditions (frame_solver_test.cc);
+///   cold start (initialiser + solve): TinySolver median 103 us, ceres::Solve 210 us.
+/// Under normal scheduling on the busy machine the medians are the same and the p99 is one
+/// scheduler tick (about 4.2 ms) for both. Both solvers reach the same solution where no bound is
+/// active. The dense normal equations J^T J in TinySolver take half of its time.
 ///
 /// Built once per model and marker list; Estimate() allocates nothing on the TinySolver path
 /// (tests/core/ik/ik_allocation_test.cc counts it over 1,000 frames).

@@ -12,6 +12,7 @@
 // whose truth lies outside the bounds).
 //
 //   ik_benchmark --benchmark_repetitions=3
+//   chrt -f 10 ik_benchmark     (SCHED_FIFO, as a real-time node runs: the p99 without preemption)
 
 #include <algorithm>
 #include <cmath>
