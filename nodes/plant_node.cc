@@ -77,7 +77,8 @@ void PlantNode::RunTick(const Tick& tick) {
     last_command_seq_ = c.seq();
     int clamped = 0;
     const int64_t vertex = controller_.AddTarget(std::span<const double>(c.position().data(), static_cast<size_t>(n)),
-                                                 static_cast<double>(c.period_ns()) * 1e-9, &clamped);
+                                                 static_cast<double>(c.period_ns()) * 1e-9, &clamped,
+                                                 c.status() == msg::COMMAND_TRACKING);
     if (clamped > 0) clamped_.fetch_add(1, std::memory_order_relaxed);
     if (c.status() == msg::COMMAND_TRACKING) {
       if (pending_count_ == pending_.size()) {  // cannot happen with the playout's 32 vertices

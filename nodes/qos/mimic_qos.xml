@@ -24,6 +24,8 @@
         <!-- room for the performer model (about 270 kB) in one message -->
         <segment_size>4194304</segment_size>
         <maxMessageSize>1048576</maxMessageSize>
+        <!-- messages a receiving port queues while its thread is busy (default 512) -->
+        <port_queue_capacity>2048</port_queue_capacity>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>mimic_udp_transport</transport_id>
@@ -122,6 +124,10 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <!-- a record lost on a loaded machine is repaired within 0.1 s (the default is 3 s) -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="mimic.latency.reader">
@@ -159,6 +165,9 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="mimic.model.reader">

@@ -48,8 +48,8 @@ void PlantController::Reset(std::span<const double> q) {
   last_command_tick_ = -1;
 }
 
-int64_t PlantController::AddTarget(std::span<const double> q, double period, int* clamped) {
-  last_command_tick_ = tick_count_;
+int64_t PlantController::AddTarget(std::span<const double> q, double period, int* clamped, bool fresh) {
+  if (fresh) last_command_tick_ = tick_count_;
   return interpolator_.AddTarget(q, period, clamped);
 }
 

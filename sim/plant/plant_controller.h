@@ -38,15 +38,16 @@ class PlantController {
   void Reset(std::span<const double> q);
   /// A joint command: targets (rad, DB order) `period` s of motion after the previous command (see
   /// TargetInterpolator). Returns its vertex id; `clamped` (optional) gets how many joints were
-  /// outside DB's limits (they are clamped).
-  int64_t AddTarget(std::span<const double> q, double period, int* clamped = nullptr);
+  /// outside DB's limits (they are clamped). `fresh` = made from new motion; a held command (the
+  /// limiter holding while its upstream is silent) is played the same but does not end `holding()`.
+  int64_t AddTarget(std::span<const double> q, double period, int* clamped = nullptr, bool fresh = true);
   /// Runs the next tick; `ticks` > 1 when the ticks before it were missed: the reference moves on by
   /// all of them and the physics coasts through the missed ones with the torques held.
   void Tick(int64_t ticks = 1);
 
   /// Ticks run or coasted since Reset.
   int64_t tick_count() const { return tick_count_; }
-  /// Whether no command came for longer than the hold timeout (or none yet).
+  /// Whether no fresh command came for longer than the hold timeout (or none yet).
   bool holding() const;
 
   // The last tick.

@@ -77,6 +77,11 @@ TEST(PlantNode, AppliesCommandsAndRecordsTheirLatency) {
   RequestStop();
   run.join();
   ClearStopRequest();
+  // reliable: every record the plant wrote arrives (a lost one is repaired by the next heartbeat)
+  const int64_t deadline = MonotonicNs() + kTimeoutNs;
+  while (record_reader.received() < node.latency_records() && MonotonicNs() < deadline) {
+    SleepUntilNs(MonotonicNs() + 10'000'000);
+  }
 
   // a latency record for (nearly) every tracking command, none for the held ones
   size_t count = 0, superseded = 0;

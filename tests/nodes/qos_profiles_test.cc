@@ -94,6 +94,7 @@ TEST(QosProfiles, LatencyIsReliableKeepLastNAndModelIsTransientLocal) {
   EXPECT_EQ(lw.history().kind, dds::KEEP_LAST_HISTORY_QOS);
   EXPECT_EQ(lw.history().depth, 256);
   EXPECT_EQ(lr.history().depth, 256);
+  EXPECT_EQ(Ns(lw.reliable_writer_qos().times.heartbeatPeriod), 100'000'000);  // losses repaired fast
 
   const dds::DataWriterQos mw = WriterQos(p, ModelTopic::kWriterProfile);
   const dds::DataReaderQos mr = ReaderQos(p, ModelTopic::kReaderProfile);

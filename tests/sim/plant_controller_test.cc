@@ -32,6 +32,10 @@ TEST_F(PlantControllerTest, HoldsUntilCommandedAndAgainAfterTheTimeout) {
   for (int t = 0; t < 420; ++t) plant_.Tick();
   EXPECT_TRUE(plant_.holding());
   EXPECT_NEAR(plant_.reference()[elbow], 0.3, 1e-12);
+  // held commands (the limiter holding) keep the posture and do not end the holding
+  plant_.AddTarget(q, 0.02, nullptr, /*fresh=*/false);
+  plant_.Tick();
+  EXPECT_TRUE(plant_.holding());
   EXPECT_NEAR(plant_.position()[elbow], 0.3, 1e-4);
   EXPECT_LT(plant_.tracking_error_rms(), 1e-4);
 }
