@@ -25,6 +25,8 @@ joints in the model's order (rad).
   --limits human|db  joint-angle bounds: the performer's (default) or DB's stricter ones
   --markerset NAME   match the trial's labels through a marker set (aliases, prefixes)
   --solver tiny|ceres
+  --max-rms-mm MM    a frame whose RMS marker residual stays above this after re-initialisation
+                     fails (default 50; real performers on DB's limited structure may need more)
   --report DIR       per-frame residual and iteration series (the paper's Fig. 4 and 5) as CSV,
                      and PNG plots when python3 with matplotlib is present
   --trc-y-up         the TRC trial is Y up (OpenSim)
@@ -44,6 +46,7 @@ void Progress(int done, int total) {
 
 int main(int argc, char** argv) {
   std::string model_path, in, out, limits = "human", markerset, solver = "tiny", report;
+  double max_rms_mm = 50.0;
   mimic::TrcOptions trc;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -64,6 +67,13 @@ int main(int argc, char** argv) {
     else if (a == "--markerset") markerset = value();
     else if (a == "--solver") solver = value();
     else if (a == "--report") report = value();
+    else if (a == "--max-rms-mm") {
+      max_rms_mm = std::atof(value().c_str());
+      if (!(max_rms_mm > 0)) {
+        std::cerr << "mimic-convert: --max-rms-mm must be a positive number\n";
+        return 2;
+      }
+    }
     else if (a == "--trc-y-up") trc.y_up_to_z_up = true;
     else {
       std::cerr << "mimic-convert: unknown option '" << a << "'\n(see mimic-convert --help)\n";
@@ -99,6 +109,7 @@ int main(int argc, char** argv) {
     mimic::IkOptions options;
     options.bounds = limits == "db" ? mimic::IkBounds::kDb : mimic::IkBounds::kHuman;
     options.solver = solver == "ceres" ? mimic::IkSolver::kCeres : mimic::IkSolver::kTiny;
+    options.max_rms_residual = max_rms_mm * 1e-3;
     const mimic::ConvertedTrial c = mimic::ConvertTrial(model, trial, columns, options, Progress);
     mimic::WriteJointsCsv(c, trial, model.kinematics, out);
     const mimic::ConvertSummary s = mimic::Summarise(c, model.kinematics, options.bounds);
