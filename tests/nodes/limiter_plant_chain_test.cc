@@ -79,6 +79,11 @@ TEST(LimiterPlantChain, PosesToLatencyRecords) {
   limiter_thread.join();
   plant_thread.join();
   ClearStopRequest();
+  // reliable: every record the plant wrote arrives (a lost one is repaired by the next heartbeat)
+  const int64_t deadline = MonotonicNs() + kTimeoutNs;
+  while (record_reader.received() < plant.latency_records() && MonotonicNs() < deadline) {
+    SleepUntilNs(MonotonicNs() + 10'000'000);
+  }
 
   // every command inside DB's limits
   size_t n_commands = 0;
