@@ -1,6 +1,8 @@
 // The replayer's frames without DDS: marker order, NDI's missing value, OPTOTRAK strobe timing.
 #include "nodes/replayer.h"
 
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include "core/capture/c3d_writer.h"
@@ -21,7 +23,9 @@ class ReplayerTest : public ::testing::Test {
     trial_ = MakeSyntheticTrial(truth, o).markers;
     // marker 5 never seen, to check the missing value
     for (auto& f : trial_.frames) f.col(5).setConstant(kMissing);
-    dir_ = ::testing::TempDir();
+    // ctest runs each test as its own process, in parallel: every test gets its own files
+    dir_ = ::testing::TempDir() + "/replayer_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::filesystem::create_directories(dir_);
     config_.trial = dir_ + "/replayer_trial.c3d";
     config_.model = dir_ + "/replayer_model.yaml";
     WriteC3d(trial_, config_.trial);

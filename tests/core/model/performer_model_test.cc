@@ -20,7 +20,10 @@ class PerformerModelFile : public ::testing::Test {
  protected:
   const KinematicModel db_ = KinematicModel::Db();
   const PerformerModel truth_ = MakeSyntheticPerformer(db_);
-  const std::string dir_ = ::testing::TempDir();
+  // ctest runs each test as its own process, in parallel: every test gets its own files
+  const std::string dir_ = ::testing::TempDir() + "/" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  void SetUp() override { std::filesystem::create_directories(dir_); }
 
   std::string Saved(const std::string& name) const {
     const std::string path = dir_ + "/" + name;
