@@ -25,17 +25,6 @@ std::string ReadText(const std::string& path) {
   return ss.str();
 }
 
-// The trial column of a model marker: the label equal to its name, or whose text after the last
-// ':' is (a subject prefix); -1 when none.
-int ColumnOf(const MarkerTrial& trial, const std::string& name) {
-  for (int c = 0; c < trial.num_markers(); ++c) {
-    const std::string& l = trial.labels[c];
-    const size_t colon = l.rfind(':');
-    if (l == name || (colon != std::string::npos && l.compare(colon + 1, std::string::npos, name) == 0)) return c;
-  }
-  return -1;
-}
-
 }  // namespace
 
 void ReplayerConfig::Validate() const {
@@ -78,7 +67,7 @@ ReplayerCore::ReplayerCore(const ReplayerConfig& config) : config_(config) {
   sc.seed = static_cast<uint64_t>(config_.seed);
   std::string missing;
   for (const ModelMarker& m : model_.markers) {
-    const int c = ColumnOf(trial, m.name);
+    const int c = trial.MarkerIndexByName(m.name);
     if (c < 0) missing += (missing.empty() ? "" : ", ") + m.name;
     sc.columns.push_back(c);
     matched_labels_.push_back(c < 0 ? "" : trial.labels[c]);

@@ -137,13 +137,7 @@ LabelledMarkers LabelsFromModel(const PerformerModel& model, const MarkerTrial& 
   for (const ModelMarker& m : model.markers) {
     out.names.push_back(m.name);
     out.parts.push_back(m.part);
-    int col = -1;
-    for (int c = 0; c < trial.num_markers(); ++c) {
-      const std::string& l = trial.labels[c];
-      const size_t colon = l.rfind(':');
-      if (l == m.name || (colon != std::string::npos && l.substr(colon + 1) == m.name)) col = c;
-    }
-    out.columns.push_back(col);
+    out.columns.push_back(trial.MarkerIndexByName(m.name));
     if (m.name == left) out.left_shoulder = out.size() - 1;
     if (m.name == right) out.right_shoulder = out.size() - 1;
   }

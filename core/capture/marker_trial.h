@@ -44,6 +44,16 @@ struct MarkerTrial {
     }
     return -1;
   }
+  /// Index of the first marker whose label is `name`, or is `name` behind a subject prefix
+  /// ("male:LSHO" for LSHO: the text after the last ':'); -1 when none.
+  int MarkerIndexByName(const std::string& name) const {
+    for (int i = 0; i < num_markers(); ++i) {
+      const std::string& l = labels[i];
+      const size_t colon = l.rfind(':');
+      if (l == name || (colon != std::string::npos && l.compare(colon + 1, std::string::npos, name) == 0)) return i;
+    }
+    return -1;
+  }
 };
 
 /// The value of a coordinate for a marker not seen.

@@ -57,14 +57,7 @@ std::vector<int> ModelColumns(const PerformerModel& model, const MarkerTrial& tr
       const int k = set->MarkerIndex(name);
       columns[i] = k >= 0 ? mapping.marker_column[k] : -1;
     } else {
-      for (int c = 0; c < trial.num_markers(); ++c) {
-        const std::string& l = trial.labels[c];
-        const size_t colon = l.rfind(':');
-        if (l == name || (colon != std::string::npos && l.compare(colon + 1, std::string::npos, name) == 0)) {
-          columns[i] = c;
-          break;
-        }
-      }
+      columns[i] = trial.MarkerIndexByName(name);
     }
     found += columns[i] >= 0;
   }
