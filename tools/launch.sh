@@ -130,9 +130,12 @@ for r in plant limiter ik replayer; do
   for want in "${roles[@]}"; do [ "$want" = "$r" ] && order+=("$r"); done
 done
 echo "launch: $(printf '%s ' "${order[@]}")| model $model | trial $trial | $transport domain $domain | logs $run_dir"
+# the limiter has no real-time option of its own: run it under SCHED_FIFO where that is allowed
+declare -A prefix=([plant]="" [limiter]="" [ik]="" [replayer]="")
+if [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null 2>&1; then prefix[limiter]="chrt -f 60"; fi
 for r in "${order[@]}"; do
   # shellcheck disable=SC2086
-  "$build/bin/mimic-$r" ${args[$r]} ${extra[$r]} "${common[@]}" >"$run_dir/$r.log" 2>&1 &
+  ${prefix[$r]} "$build/bin/mimic-$r" ${args[$r]} ${extra[$r]} "${common[@]}" >"$run_dir/$r.log" 2>&1 &
   pid[$r]=$!
   started+=("$r")
   echo "$r ${pid[$r]}" >>"$run_dir/pids"
