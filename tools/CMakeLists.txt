@@ -33,3 +33,9 @@ add_custom_command(OUTPUT ${MIMIC_SYNTHETIC_DIR}/performer.yaml
   DEPENDS mimic-calibrate ${synthetic_outputs}
   COMMENT "Calibrating the synthetic performer into ${MIMIC_SYNTHETIC_DIR}/performer.yaml")
 add_custom_target(synthetic_model ALL DEPENDS ${MIMIC_SYNTHETIC_DIR}/performer.yaml)
+
+# An external subscriber built with Eclipse Cyclone DDS instead of Fast DDS (built when Cyclone is
+# installed).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_subscriber/CMakeLists.txt)
+  add_subdirectory(cyclone_subscriber)
+endif()
