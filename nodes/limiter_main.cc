@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   using namespace mimic::nodes;
   const std::string name = "mimic-limiter";
   LimiterNodeConfig config;
+  config.transitions = true;
   std::string wrists = "zero", eyes = "zero";
   Flags flags(name,
               "Maps mimic/body_pose to DB's 30 joints inside DB's position, velocity and acceleration limits and\n"
@@ -23,6 +24,13 @@ int main(int argc, char** argv) {
   flags.String("eyes", &eyes, "eye joints: held at 0, or taken from the pose", {"zero", "pose"});
   flags.Bool("start-from-plant", &config.start_from_plant,
              "before the first pose, start from mimic/plant_state's reference");
+  flags.Bool("transitions", &config.transitions,
+             "reach the first pose, a pose after a hold, and a jump along a planned collision-free path\n"
+             "(commands with status COMMAND_TRANSITION while it plays)");
+  flags.Double("transition-after", &config.transition_after, "s without a pose after which the next is reached by a transition",
+               0.01, 3600.0);
+  flags.Double("transition-margin", &config.planner.margin, "m of clearance between DB's shapes on a transition", 0.0,
+               0.1);
   if (!ParseNodeFlags(flags, argc, argv, name)) return 0;
   config.limiter.wrists = wrists == "pose" ? NonMocapRule::kFromPose : NonMocapRule::kZero;
   config.limiter.eyes = eyes == "pose" ? NonMocapRule::kFromPose : NonMocapRule::kZero;
@@ -32,9 +40,9 @@ int main(int argc, char** argv) {
   try {
     const KinematicModel db = KinematicModel::Db();
     LimiterNode node(db, config);
-    std::printf("%s: domain %d, transport %s, timeout %.3f s, wrists %s, eyes %s\n", name.c_str(),
+    std::printf("%s: domain %d, transport %s, timeout %.3f s, wrists %s, eyes %s, transitions %s\n", name.c_str(),
                 config.node.dds.domain, config.node.dds.transport.c_str(), config.limiter.timeout, wrists.c_str(),
-                eyes.c_str());
+                eyes.c_str(), config.transitions ? "on" : "off");
     std::fflush(stdout);
     node.Run();
     std::printf("%s\n", node.Summary().c_str());

@@ -1,6 +1,7 @@
 #include "nodes/limiter_node.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -21,6 +22,22 @@ LimiterNode::LimiterNode(const KinematicModel& db, const LimiterNodeConfig& conf
   if (db.num_joints() > static_cast<int>(msg::MAX_JOINTS)) {
     throw std::invalid_argument("LimiterNode: the model has more joints than JointCommand holds");
   }
+  if (config_.transitions) {
+    if (!(config_.transition_after > 0.0) || !(config_.jump_tolerance >= 0.0)) {
+      throw std::invalid_argument("LimiterNode: transition_after must be > 0 and jump_tolerance >= 0");
+    }
+    planner_ = std::make_unique<TransitionPlanner>(db, config_.planner);
+    const size_t n = angles_.size();
+    for (const Joint& j : db.joints()) {
+      const NonMocapRule rule = j.name.find("eye") != std::string::npos     ? config_.limiter.eyes
+                                : j.name.find("wrist") != std::string::npos ? config_.limiter.wrists
+                                                                            : NonMocapRule::kZero;
+      from_pose_.push_back(j.mocap || rule == NonMocapRule::kFromPose);
+    }
+    start_ = goal_ = sample_q_ = sample_qd_ = sample_qdd_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+    zero_velocity_.assign(n, 0.0);
+    transition_period_ns_ = SecondsToNs(config_.limiter.nominal_period);
+  }
 }
 
 void LimiterNode::Run() {
@@ -30,10 +47,10 @@ void LimiterNode::Run() {
   while (!StopRequested()) {
     int64_t now = MonotonicNs();
     if (now >= stop_ns) break;
-    poses_.WaitUntil(std::min(now + 10'000'000, stop_ns));
+    poses_.WaitUntil(std::min(transitioning_ ? next_transition_ns_ : now + 10'000'000, stop_ns));
     now = MonotonicNs();
     // before the first pose: start from where the plant is
-    if (!limiter_.started() && config_.start_from_plant) {
+    if (!limiter_.started() && !had_pose_ && config_.start_from_plant) {
       if (const msg::PlantState* s = plant_states_.TakeNewest();
           s && s->num_joints() == static_cast<uint32_t>(db_.num_joints())) {
         limiter_.Reset(std::span<const double>(s->reference().data(), angles_.size()));
@@ -41,15 +58,16 @@ void LimiterNode::Run() {
     }
     if (const msg::BodyPose* pose = poses_.TakeNewest()) {
       HandlePose(*pose, now);
-    } else if (limiter_.OnIdle(now)) {
+    } else if (!transitioning_ && limiter_.OnIdle(now)) {
       PublishHeld(now);
     }
-    if (limiter_.started()) limiter_started_.store(true, std::memory_order_relaxed);
+    if (transitioning_ && MonotonicNs() >= next_transition_ns_) PlayTransition(MonotonicNs());
+    if (limiter_.started() || had_pose_) limiter_started_.store(true, std::memory_order_relaxed);
     // the status line
     char extra[256];
     std::snprintf(extra, sizeof extra,
                   "%s | sat %llu (+%llu) | rejected %llu | upstream deadline misses %llu, liveliness lost %llu",
-                  limiter_.holding() ? "holding" : (limiter_.started() ? "tracking" : "waiting"),
+                  transitioning_ ? "transition" : limiter_.holding() ? "holding" : (limiter_.started() ? "tracking" : "waiting"),
                   static_cast<unsigned long long>(limiter_.total_saturations()),
                   static_cast<unsigned long long>(limiter_.total_saturations() - saturations_reported_),
                   static_cast<unsigned long long>(rejected_),
@@ -72,6 +90,25 @@ void LimiterNode::HandlePose(const msg::BodyPose& pose, int64_t now_ns) {
     return;
   }
   std::copy_n(pose.joint_angles().begin(), angles_.size(), angles_.begin());
+  if (planner_) {
+    if (transitioning_) {  // the transition plays on; this pose is not tracked
+      last_pose_ns_ = now_ns;
+      return;
+    }
+    bool finite = true;
+    for (size_t j = 0; j < angles_.size(); ++j) finite = finite && (!from_pose_[j] || std::isfinite(angles_[j]));
+    if (!finite) {
+      ++rejected_;
+      return;
+    }
+    const bool needed = NeedsTransition(now_ns);
+    last_pose_ns_ = now_ns;
+    had_pose_ = true;
+    if (needed) {
+      StartTransition(pose, now_ns);
+      return;  // the first sample, or the held posture, is published
+    }
+  }
   const int64_t sample_ns = pose.stamps().capture_ns() > 0 ? pose.stamps().capture_ns() : now_ns;
   if (!limiter_.OnTarget(angles_, sample_ns, now_ns)) {
     ++rejected_;
@@ -104,6 +141,109 @@ void LimiterNode::PublishHeld(int64_t now_ns) {
   ++held_;
 }
 
+bool LimiterNode::NeedsTransition(int64_t now_ns) {
+  const size_t n = angles_.size();
+  const std::span<const double> q = limiter_.position();
+  double largest = 0.0;
+  bool beyond_velocity = false;
+  for (size_t j = 0; j < n; ++j) {
+    const Joint& jt = db_.joint(static_cast<int>(j));
+    const double target = std::clamp(from_pose_[j] ? angles_[j] : 0.0, jt.lower, jt.upper);
+    start_[static_cast<Eigen::Index>(j)] = std::clamp(q[j], jt.lower, jt.upper);
+    goal_[static_cast<Eigen::Index>(j)] = target;
+    const double dq = std::abs(target - q[j]);
+    largest = std::max(largest, dq);
+    if (dq > jt.velocity * config_.limiter.nominal_period) beyond_velocity = true;
+  }
+  if (!had_pose_) return true;  // the first pose
+  if (now_ns - last_pose_ns_ > SecondsToNs(config_.transition_after)) return true;  // after a hold
+  if (largest <= config_.jump_tolerance) return false;
+  return beyond_velocity || !planner_->IsMotionValid(start_, goal_);
+}
+
+bool LimiterNode::StartTransition(const msg::BodyPose& pose, int64_t now_ns) {
+  last_source_seq_ = pose.source_seq();
+  PlanResult plan = planner_->Plan(start_, goal_);
+  if (!plan.ok()) {
+    ++transition_failures_;
+    if (now_ns - last_failure_log_ns_ >= kNsPerSecond) {
+      last_failure_log_ns_ = now_ns;
+      std::fprintf(stderr, "%s: no transition to pose %llu (%s): %s; holding, planning again at the next pose\n",
+                   config_.node.dds.name.c_str(), static_cast<unsigned long long>(pose.seq()),
+                   PlanStatusName(plan.status), plan.message.c_str());
+    }
+    // the current posture, at rest (start_ is it, clamped)
+    PublishPosture(start_.data(), zero_velocity_.data(), msg::COMMAND_HOLDING);
+    return false;
+  }
+  if (plan.trajectory.duration() <= config_.limiter.nominal_period) {
+    // at hand: track it at once
+    const int64_t sample_ns = pose.stamps().capture_ns() > 0 ? pose.stamps().capture_ns() : now_ns;
+    if (limiter_.OnTarget(angles_, sample_ns, now_ns)) {
+      Fill(command_);
+      command_.source_seq(pose.source_seq());
+      command_.pose_seq(pose.seq());
+      command_.stamps(pose.stamps());
+      command_.status(msg::COMMAND_TRACKING);
+      command_.stamps().limiter_done_ns(MonotonicNs());
+      writer_.Write(command_);
+      ++commands_;
+      status_.CountEvent();
+    }
+    return true;
+  }
+  trajectory_ = std::move(plan.trajectory);
+  transitioning_ = true;
+  ++transitions_;
+  std::printf("%s: transition to pose %llu: %.3f s, %zu waypoints (%s), planned in %.1f ms\n",
+              config_.node.dds.name.c_str(), static_cast<unsigned long long>(pose.seq()), trajectory_.duration(),
+              trajectory_.waypoints().size(), plan.direct ? "straight line" : "searched", plan.total_seconds * 1e3);
+  std::fflush(stdout);
+  const int64_t t0 = MonotonicNs();
+  transition_start_ns_ = t0 - transition_period_ns_;  // the first sample is one period in
+  next_transition_ns_ = t0;
+  PlayTransition(t0);
+  return true;
+}
+
+void LimiterNode::PlayTransition(int64_t now_ns) {
+  (void)now_ns;
+  const double t = static_cast<double>(next_transition_ns_ - transition_start_ns_) * 1e-9;
+  const bool last = t >= trajectory_.duration();
+  trajectory_.Sample(std::min(t, trajectory_.duration()), sample_q_, sample_qd_, sample_qdd_);
+  if (last) sample_qd_.setZero();
+  PublishPosture(sample_q_.data(), sample_qd_.data(), msg::COMMAND_TRANSITION);
+  ++transition_commands_;
+  next_transition_ns_ += transition_period_ns_;
+  if (last) {
+    transitioning_ = false;
+    limiter_.Reset(std::span<const double>(sample_q_.data(), angles_.size()));  // tracking resumes from here
+    last_pose_ns_ = MonotonicNs();  // the next pose is tracked, not taken as a return after a hold
+  }
+}
+
+void LimiterNode::PublishPosture(const double* q, const double* qd, uint8_t status) {
+  const size_t n = angles_.size();
+  command_.seq(commands_);
+  command_.period_ns(transition_period_ns_);
+  command_.num_joints(static_cast<uint32_t>(n));
+  for (size_t j = 0; j < n; ++j) {
+    const Joint& jt = db_.joint(static_cast<int>(j));
+    command_.position()[j] = std::clamp(q[j], jt.lower, jt.upper);
+    command_.velocity()[j] = std::clamp(qd[j], -jt.velocity, jt.velocity);
+  }
+  command_.saturated(0);
+  command_.saturations(limiter_.total_saturations());
+  command_.source_seq(last_source_seq_);
+  command_.pose_seq(last_pose_seq_);
+  command_.stamps(msg::StageStamps());
+  command_.status(status);
+  command_.stamps().limiter_done_ns(MonotonicNs());
+  writer_.Write(command_);
+  ++commands_;
+  if (status == msg::COMMAND_HOLDING) ++held_;
+}
+
 void LimiterNode::Fill(msg::JointCommand& c) const {
   c.seq(commands_);
   c.period_ns(SecondsToNs(limiter_.period()));
@@ -118,6 +258,10 @@ std::string LimiterNode::Summary() const {
   std::string s = config_.node.dds.name + ": " + std::to_string(commands_) + " commands (" + std::to_string(held_) +
                   " held), " + std::to_string(dropped()) + " poses dropped, " + std::to_string(rejected_) +
                   " rejected, " + std::to_string(limiter_.total_saturations()) + " saturations";
+  if (planner_) {
+    s += ", " + std::to_string(transitions_) + " transitions (" + std::to_string(transition_commands_) +
+         " commands, " + std::to_string(transition_failures_) + " failed plans)";
+  }
   std::string per_joint;
   for (int j = 0; j < db_.num_joints(); ++j) {
     const SaturationCount& c = limiter_.saturations()[j];
