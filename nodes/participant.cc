@@ -40,7 +40,26 @@ std::string ParticipantProfile(const std::string& transport) {
   throw DdsError("transport '" + transport + "': expected shm or udp");
 }
 
+bool Ros2NamesFromEnvironment() {
+  const char* env = std::getenv("MIMIC_ROS2_NAMES");
+  const std::string v = env ? env : "";
+  if (v.empty() || v == "0" || v == "false" || v == "no" || v == "off") return false;
+  if (v == "1" || v == "true" || v == "yes" || v == "on") return true;
+  throw DdsError("MIMIC_ROS2_NAMES='" + v + "': expected 1 or 0 (true/false, yes/no, on/off)");
+}
+
+std::string DdsTopicName(const std::string& name, bool ros2_names) { return ros2_names ? "rt/" + name : name; }
+
+std::string DdsTypeName(const std::string& type, bool ros2_names) {
+  if (!ros2_names) return type;
+  const size_t last = type.rfind("::");
+  if (last == std::string::npos) return "dds_::" + type + "_";
+  return type.substr(0, last) + "::dds_::" + type.substr(last + 2) + "_";
+}
+
 Participant::Participant(const ParticipantOptions& options) : options_(options) {
+  ros2_names_ = options.naming == TopicNaming::kRos2 ||
+                (options.naming == TopicNaming::kFromEnvironment && Ros2NamesFromEnvironment());
   const std::string file = LoadQosProfiles(options.qos_file);
   const std::string profile = ParticipantProfile(options.transport);
   if (options.domain < 0 || options.domain > 232) {
@@ -73,12 +92,14 @@ Participant::~Participant() {
 
 eprosima::fastdds::dds::Topic* Participant::CreateTopic(const std::string& name,
                                                         eprosima::fastdds::dds::TypeSupport type) {
-  const std::string type_name = type.get_type_name();
-  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
-    throw DdsError("topic " + name + ": cannot register type " + type_name);
+  // the names on the wire (TopicNaming); the map keeps topics.h's names
+  const std::string type_name = DdsTypeName(type.get_type_name(), ros2_names_);
+  const std::string topic_name = DdsTopicName(name, ros2_names_);
+  if (type.register_type(participant_, type_name) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("topic " + topic_name + ": cannot register type " + type_name);
   }
-  auto* topic = participant_->create_topic(name, type_name, eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
-  if (!topic) throw DdsError("topic " + name + ": cannot create it with type " + type_name);
+  auto* topic = participant_->create_topic(topic_name, type_name, eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+  if (!topic) throw DdsError("topic " + topic_name + ": cannot create it with type " + type_name);
   topics_[name] = topic;
   return topic;
 }

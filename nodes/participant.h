@@ -32,11 +32,29 @@ std::string LoadQosProfiles(const std::string& path = "");
 /// (across hosts). Throws DdsError for another name.
 std::string ParticipantProfile(const std::string& transport);
 
+/// How the topics of topics.h are named on the wire.
+enum class TopicNaming {
+  kFromEnvironment,  ///< kRos2 if $MIMIC_ROS2_NAMES is 1 (or true, yes, on), else kMimic
+  kMimic,            ///< "mimic/joint_command", type "mimic_msgs::msg::JointCommand"
+  kRos2,             ///< ROS 2's mangling, so a ROS 2 node subscribes without a bridge:
+                     ///< "rt/mimic/joint_command", type "mimic_msgs::msg::dds_::JointCommand_"
+};
+
+/// $MIMIC_ROS2_NAMES: true for 1, true, yes, on; false when unset, empty, 0, false, no, off. Throws
+/// DdsError naming the variable for another value.
+bool Ros2NamesFromEnvironment();
+/// The DDS topic name of a topic of topics.h: `name`, or "rt/" + `name` with ROS 2 names.
+std::string DdsTopicName(const std::string& name, bool ros2_names);
+/// The DDS type name: `type` ("mimic_msgs::msg::JointCommand"), or with ROS 2 names the type in
+/// the module "dds_" with a trailing underscore ("mimic_msgs::msg::dds_::JointCommand_").
+std::string DdsTypeName(const std::string& type, bool ros2_names);
+
 struct ParticipantOptions {
   std::string transport = "shm";  ///< "shm" or "udp" (ParticipantProfile)
   int domain = 0;                 ///< DDS domain id, 0-232; processes talk only within one domain
   std::string qos_file;           ///< QoS profiles file; empty: LoadQosProfiles' default
   std::string name = "mimic";     ///< participant name (shown by DDS tools)
+  TopicNaming naming = TopicNaming::kFromEnvironment;  ///< topic and type names on the wire
 };
 
 class Participant {
@@ -53,6 +71,8 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   const ParticipantOptions& options() const { return options_; }
+  /// Whether the topics carry ROS 2 names (options().naming resolved).
+  bool ros2_names() const { return ros2_names_; }
 
   /// The topic `T` of topics.h, created (and its type registered) on first use.
   template <class T>
@@ -66,6 +86,7 @@ class Participant {
   eprosima::fastdds::dds::Topic* CreateTopic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
 
   ParticipantOptions options_;
+  bool ros2_names_ = false;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -14,6 +14,7 @@
 
 #include <cinttypes>
 #include <cstdarg>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -538,6 +539,105 @@ TEST_F(CycloneInterop, TheRunningPipelineOverUdpArrivesAsFastDdsDeliversIt) {
   EXPECT_GE(common["joint_command"], 3 * kSamples);
   EXPECT_GE(common["latency"], 3 * kSamples);
   EXPECT_EQ(common["model"], 1);
+}
+
+TEST(TopicNaming, Ros2NamesAreRos2sMangling) {
+  EXPECT_EQ(DdsTopicName("mimic/joint_command", true), "rt/mimic/joint_command");
+  EXPECT_EQ(DdsTopicName("mimic/joint_command", false), "mimic/joint_command");
+  EXPECT_EQ(DdsTypeName("mimic_msgs::msg::JointCommand", true), "mimic_msgs::msg::dds_::JointCommand_");
+  EXPECT_EQ(DdsTypeName("mimic_msgs::msg::JointCommand", false), "mimic_msgs::msg::JointCommand");
+  const char* saved = std::getenv("MIMIC_ROS2_NAMES");
+  const std::string keep = saved ? saved : "";
+  setenv("MIMIC_ROS2_NAMES", "1", 1);
+  EXPECT_TRUE(Ros2NamesFromEnvironment());
+  setenv("MIMIC_ROS2_NAMES", "off", 1);
+  EXPECT_FALSE(Ros2NamesFromEnvironment());
+  setenv("MIMIC_ROS2_NAMES", "sometimes", 1);
+  EXPECT_THROW(Ros2NamesFromEnvironment(), DdsError);
+  if (saved) {
+    setenv("MIMIC_ROS2_NAMES", keep.c_str(), 1);
+  } else {
+    unsetenv("MIMIC_ROS2_NAMES");
+  }
+}
+
+TEST_F(CycloneInterop, Ros2NamesReachACycloneSubscriberUsingThemAndOnlyIt) {
+  constexpr int kDomain = 82;
+  ASSERT_EQ(access((kData + "performer.yaml").c_str(), R_OK), 0) << "the build generates " << kData;
+  ParticipantOptions options = Udp(kDomain, "interop-ros2");
+  options.naming = TopicNaming::kRos2;
+  Participant participant(options);
+  ASSERT_TRUE(participant.ros2_names());
+  Writer<JointCommandTopic> commands(participant);
+  Writer<LatencyTopic> latency(participant);
+  EXPECT_EQ(std::string(participant.topic<JointCommandTopic>()->get_name()), "rt/mimic/joint_command");
+  EXPECT_EQ(std::string(participant.topic<JointCommandTopic>()->get_type_name()),
+            "mimic_msgs::msg::dds_::JointCommand_");
+  // a Fast DDS reader with ROS 2 names, for the replayer's markers
+  std::mutex mutex;
+  std::map<std::string, std::map<uint64_t, std::string>> fast;
+  Reader<MarkersTopic> markers(participant, [&](const msg::MarkerFrame& f, int64_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    fast["markers"][f.seq()] = Values(f);
+  });
+
+  // a real node with ROS 2 names from the environment, the subscribers with and without them
+  auto ros2 = Subscriber(kDomain, "joint_command,latency,markers,model", kSamples, {"--ros2-names"}, "ros2");
+  auto plain = Subscriber(kDomain, "joint_command,latency,markers,model", 1, {}, "plain");
+  Process replayer({kBin + "mimic-replayer", "--trial", kData + "dance.c3d", "--model", kData + "performer.yaml",
+                    "--loop", "--wait", "20", "--rt-priority", "0", "--status-period", "0", "--domain",
+                    std::to_string(kDomain), "--transport", "udp"},
+                   {"MIMIC_QOS_FILE=" + qos_, "MIMIC_ROS2_NAMES=1"}, (dir_ / "replayer.log").string());
+  ASSERT_TRUE(WaitForMatches(*ros2, {"joint_command", "latency"})) << ros2->Output();
+  std::map<std::string, std::map<uint64_t, std::string>> sent;
+  const int64_t deadline = MonotonicNs() + SecondsToNs(kWaitSeconds);
+  for (uint64_t k = 0; !ros2->Exited() && MonotonicNs() < deadline; ++k) {
+    const auto c = Command(k);
+    const auto r = Latency(k);
+    sent["joint_command"][k] = Values(c);
+    sent["latency"][k] = Values(r);
+    commands.Write(c);
+    latency.Write(r);
+    SleepUntilNs(MonotonicNs() + 10'000'000);
+  }
+  ASSERT_TRUE(ros2->Exited()) << "the ROS 2 named subscriber did not get its samples:\n"
+                              << ros2->Output().substr(0, 4000);
+  EXPECT_EQ(ros2->status(), 0);
+  replayer.Stop();
+  plain->Stop();
+
+  const std::string out = ros2->Output();
+  EXPECT_NE(out.find("# subscribed rt/mimic/joint_command type mimic_msgs::msg::dds_::JointCommand_"),
+            std::string::npos);
+  EXPECT_NE(out.find("# subscribed rt/mimic/markers type mimic_msgs::msg::dds_::MarkerFrame_"), std::string::npos);
+  std::map<std::string, long> counts;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const std::string& line : ros2->Lines()) {
+      std::string topic;
+      uint64_t seq = 0;
+      if (line.empty() || line[0] == '#' || !Key(line, &topic, &seq)) continue;
+      ++counts[topic];
+      if (topic == "markers") {
+        const auto it = fast["markers"].find(seq);
+        if (it != fast["markers"].end()) {
+          EXPECT_EQ(line, it->second) << "markers seq " << seq;
+        }
+      } else if (topic != "model") {
+        ASSERT_TRUE(sent[topic].count(seq)) << topic << " seq " << seq << " never sent";
+        EXPECT_EQ(line, sent[topic][seq]) << topic << " seq " << seq;
+      }
+    }
+    EXPECT_FALSE(fast["markers"].empty()) << "the Fast DDS reader with ROS 2 names got no markers";
+  }
+  EXPECT_GE(counts["joint_command"], kSamples);
+  EXPECT_GE(counts["latency"], kSamples);
+  EXPECT_GE(counts["markers"], kSamples);
+  EXPECT_EQ(counts["model"], 1);
+  // mimic's own names are gone from the wire: the subscriber using them matched nothing
+  const std::string plain_out = plain->Output();
+  EXPECT_EQ(plain_out.find("# matched"), std::string::npos) << plain_out;
+  EXPECT_NE(plain_out.find("# received joint_command 0"), std::string::npos) << plain_out;
 }
 
 }  // namespace
