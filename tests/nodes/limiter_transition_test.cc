@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "nodes/handover_queue.h"
 #include "nodes/limiter_node.h"
 #include "sim/planning/collision_checker.h"
+#include "sim/planning/transition_planner.h"
 
 namespace mimic::nodes {
 namespace {
@@ -174,6 +176,104 @@ TEST(LimiterTransitionTest, FirstPoseWithArmsRaisedIsReachedAlongACollisionFreeP
   EXPECT_EQ(node.transitions(), 1u);
   EXPECT_EQ(node.transition_failures(), 0u);
   EXPECT_NEAR(all.back().position()[l_elbow], q[l_elbow], 1e-9);  // tracks the moving elbow
+}
+
+
+// A jump in the stream whose straight line collides: the limiter goes around it, then tracks again.
+TEST(LimiterTransitionTest, AJumpWhoseStraightLineCollidesIsReachedAlongACollisionFreePath) {
+  constexpr int kDomain = 64;
+  const KinematicModel db = KinematicModel::Db();
+  // two random valid postures (seeded) whose straight line is in contact at margin 0
+  TransitionPlanner planner(db);
+  CollisionChecker checker(db);
+  std::mt19937 rng(7);
+  auto random_posture = [&] {
+    Eigen::VectorXd q(db.num_joints());
+    for (int j = 0; j < db.num_joints(); ++j) {
+      q[j] = std::uniform_real_distribution<double>(db.joint(j).lower, db.joint(j).upper)(rng);
+    }
+    return q;
+  };
+  auto contacts_on_line = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    int n = 0;
+    for (int k = 0; k <= 400; ++k) {
+      const Eigen::VectorXd q = a + (b - a) * (k / 400.0);
+      if (!checker.IsFree(q.data(), 0.0)) ++n;
+    }
+    return n;
+  };
+  Eigen::VectorXd a, b;
+  int line_contacts = 0;
+  for (int attempt = 0; attempt < 2000 && line_contacts == 0; ++attempt) {
+    a = random_posture();
+    b = random_posture();
+    if (!checker.IsFree(a.data(), 0.02) || !checker.IsFree(b.data(), 0.02)) continue;
+    if (!planner.IsMotionValid(Eigen::VectorXd::Zero(db.num_joints()), a)) continue;  // zero -> a: a line
+    line_contacts = contacts_on_line(a, b);
+  }
+  ASSERT_GT(line_contacts, 0) << "no colliding pair found";
+
+  LimiterNodeConfig config;
+  config.node.dds = {"shm", kDomain, "", "limiter-under-test"};
+  config.node.status_period = 0;
+  config.node.duration = 30.0;
+  config.start_from_plant = false;
+  config.transitions = true;
+  config.limiter.wrists = NonMocapRule::kFromPose;  // every joint from the pose: the random postures as they are
+  config.limiter.eyes = NonMocapRule::kFromPose;
+  LimiterNode node(db, config);
+  Participant test({"shm", kDomain, "", "test"});
+  auto queue = std::make_unique<HandoverQueue<Received, 4096>>();
+  auto& commands = *queue;
+  Reader<JointCommandTopic> reader(test, [&](const msg::JointCommand& c, int64_t rx) { commands.Push({c, rx}); });
+  Writer<BodyPoseTopic> poses(test);
+  std::thread run([&] { node.Run(); });
+  ASSERT_TRUE(poses.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
+  ASSERT_TRUE(reader.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
+  // 2 s at a, then 3 s at b
+  std::vector<double> qa(a.data(), a.data() + a.size()), qb(b.data(), b.data() + b.size());
+  for (uint64_t seq = 0; seq < 600; ++seq) {
+    poses.Write(Pose(db, seq, seq < 240 ? qa : qb));
+    SleepUntilNs(MonotonicNs() + kPeriodNs);
+  }
+  SleepUntilNs(MonotonicNs() + 50'000'000);
+  RequestStop();
+  run.join();
+  ClearStopRequest();
+
+  std::vector<msg::JointCommand> all;
+  while (const Received* r = commands.Front()) {
+    all.push_back(r->command);
+    commands.Pop();
+  }
+  int transition = 0, contacts = 0, tracking_after = 0;
+  bool in_second = false;
+  uint8_t prev_status = msg::COMMAND_TRACKING;
+  int transition_runs = 0;
+  for (const msg::JointCommand& c : all) {
+    for (int j = 0; j < db.num_joints(); ++j) {
+      ASSERT_GE(c.position()[j], db.joint(j).lower);
+      ASSERT_LE(c.position()[j], db.joint(j).upper);
+    }
+    if (!checker.IsFree(c.position().data(), 0.0)) ++contacts;
+    if (c.status() == msg::COMMAND_TRANSITION) {
+      ++transition;
+      if (prev_status != msg::COMMAND_TRANSITION) ++transition_runs;
+      in_second = transition_runs == 2;
+    } else if (in_second && c.status() == msg::COMMAND_TRACKING) {
+      ++tracking_after;
+    }
+    prev_status = c.status();
+  }
+  std::printf("jump: straight line a -> b: %d of 401 states in contact; %d transitions (%d commands), %d commands "
+              "in contact; %d tracking after the second\n",
+              line_contacts, transition_runs, transition, contacts, tracking_after);
+  EXPECT_EQ(contacts, 0);
+  EXPECT_EQ(node.transitions(), 2u);
+  EXPECT_EQ(transition_runs, 2);
+  EXPECT_EQ(node.transition_failures(), 0u);
+  EXPECT_GT(tracking_after, 50);
+  for (int j = 0; j < db.num_joints(); ++j) EXPECT_NEAR(all.back().position()[j], b[j], 1e-9) << db.joint(j).name;
 }
 
 }  // namespace
