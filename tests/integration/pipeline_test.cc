@@ -19,7 +19,10 @@
 
 #include <gtest/gtest.h>
 
+#include "core/capture/c3d_writer.h"
 #include "core/kinematics/kinematic_model.h"
+#include "core/synthetic/synthetic_performer.h"
+#include "sim/planning/collision_checker.h"
 #include "nodes/clock.h"
 #include "nodes/endpoint.h"
 #include "nodes/participant.h"
@@ -198,6 +201,88 @@ TEST(Pipeline, FourProcessesOnTheBundledClip) {
               "%llu commands, tracking RMS %.3f deg\n",
               static_cast<unsigned long long>(published), reached.size(), complete.size(),
               static_cast<unsigned long long>(commands), rms * 180.0 / M_PI);
+}
+
+
+// Issue 8: the pipeline starts from DB's zero posture into a performance whose first frame has the
+// arms raised; the limiter plans the transition, and the plant never touches itself on the way.
+TEST(Pipeline, StartsIntoRaisedArmsWithoutSelfContact) {
+  const KinematicModel db = KinematicModel::Db();
+  // a performer standing with both arms raised in front, elbows bent, from the first frame on
+  const PerformerModel truth = MakeSyntheticPerformer(db);
+  SyntheticTrialOptions o;
+  o.motion = SyntheticMotion::kZero;
+  o.seconds = 6.0;
+  o.reference_pose = Eigen::VectorXd::Zero(db.num_joints());
+  for (const char* j : {"l_shoulder_flex", "r_shoulder_flex"}) o.reference_pose[db.JointIndex(j)] = 140 * M_PI / 180;
+  for (const char* j : {"l_elbow", "r_elbow"}) o.reference_pose[db.JointIndex(j)] = 80 * M_PI / 180;
+  const SyntheticTrial trial = MakeSyntheticTrial(truth, o);
+  const std::string c3d = ::testing::TempDir() + "/raised_arms.c3d";
+  WriteC3d(trial.markers, c3d);
+
+  constexpr int kDomainRaised = 122;
+  ParticipantOptions po;
+  po.domain = kDomainRaised;
+  po.name = "pipeline-test-raised";
+  Participant participant(po);
+  std::mutex mutex;
+  std::vector<Eigen::VectorXd> plant_postures;
+  uint64_t transition_commands = 0;
+  bool transition_seen = false, tracking_after = false;
+  Reader<JointCommandTopic> commands(participant, [&](const msg::JointCommand& c, int64_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (c.status() == 2) {  // COMMAND_TRANSITION
+      ++transition_commands;
+      transition_seen = true;
+    } else if (c.status() == 0 && transition_seen) {
+      tracking_after = true;
+    }
+  });
+  Reader<PlantStateTopic> states(participant, [&](const msg::PlantState& s, int64_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    Eigen::VectorXd q(db.num_joints());
+    for (int j = 0; j < db.num_joints(); ++j) q[j] = s.position()[j];
+    plant_postures.push_back(q);
+  });
+
+  const std::vector<std::string> dds{"--domain", std::to_string(kDomainRaised), "--transport", "shm"};
+  auto with = [&](std::vector<std::string> a) {
+    a.insert(a.end(), dds.begin(), dds.end());
+    return a;
+  };
+  std::vector<Process> nodes;
+  nodes.push_back(Start("plant", with({"--status-period", "2"})));
+  nodes.push_back(Start("limiter", with({"--status-period", "2"})));
+  nodes.push_back(Start("ik", with({"--model", kData + "performer.yaml", "--status-period", "2"})));
+  Process replayer = Start("replayer", with({"--trial", c3d, "--model", kData + "performer.yaml", "--wait", "20",
+                                             "--status-period", "2"}));
+  const bool replay_ended = WaitExit(replayer, 60.0);
+  SleepUntilNs(MonotonicNs() + 500'000'000);
+  for (Process& p : nodes) kill(p.pid, SIGINT);
+  for (Process& p : nodes) {
+    if (!WaitExit(p, 10.0)) {
+      kill(p.pid, SIGKILL);
+      WaitExit(p, 5.0);
+      ADD_FAILURE() << p.name << " did not stop on SIGINT";
+    }
+    EXPECT_TRUE(WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0) << p.name << "; log:\n" << Read(p.log);
+  }
+  ASSERT_TRUE(replay_ended) << Read(replayer.log);
+
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_GT(transition_commands, 10u) << "the limiter planned no transition; log:\n" << Read(nodes[1].log);
+  EXPECT_TRUE(tracking_after);
+  // every plant posture seen, from zero through the transition to the raised arms, is free of
+  // self-contact (the plant simulates without self-collisions, so this checks the plan it followed)
+  CollisionChecker checker(db);
+  ASSERT_GT(plant_postures.size(), 420u);
+  size_t in_contact = 0;
+  for (const Eigen::VectorXd& q : plant_postures) in_contact += !checker.IsFree(q, 0.0);
+  EXPECT_EQ(in_contact, 0u) << "of " << plant_postures.size() << " plant states";
+  // and the robot did raise its arms
+  EXPECT_GT(plant_postures.back()[db.JointIndex("l_shoulder_flex")], 100 * M_PI / 180);
+  std::printf("raised arms: %llu transition commands, %zu plant states, %zu in self-contact\n",
+              static_cast<unsigned long long>(transition_commands), plant_postures.size(), in_contact);
 }
 
 }  // namespace
