@@ -93,6 +93,13 @@ void LimiterNode::HandlePose(const msg::BodyPose& pose, int64_t now_ns) {
   if (planner_) {
     if (transitioning_) {  // the transition plays on; this pose is not tracked
       last_pose_ns_ = now_ns;
+      // but it is the stream's newest: the next jump test compares against it
+      if (previous_goal_.size() == static_cast<Eigen::Index>(angles_.size())) {
+        for (size_t j = 0; j < angles_.size(); ++j) {
+          const Joint& jt = db_.joint(static_cast<int>(j));
+          previous_goal_[static_cast<Eigen::Index>(j)] = std::clamp(from_pose_[j] ? angles_[j] : 0.0, jt.lower, jt.upper);
+        }
+      }
       return;
     }
     bool finite = true;
@@ -144,21 +151,27 @@ void LimiterNode::PublishHeld(int64_t now_ns) {
 bool LimiterNode::NeedsTransition(int64_t now_ns) {
   const size_t n = angles_.size();
   const std::span<const double> q = limiter_.position();
+  if (previous_goal_.size() != static_cast<Eigen::Index>(n)) previous_goal_ = Eigen::VectorXd::Zero(n);
+  // a jump is in the retargeted stream itself (pose to pose), not the lag of the limited command
+  // behind a stream that moves faster than DB: that lag the rate limits absorb
   double largest = 0.0;
   bool beyond_velocity = false;
   for (size_t j = 0; j < n; ++j) {
     const Joint& jt = db_.joint(static_cast<int>(j));
+    const auto i = static_cast<Eigen::Index>(j);
     const double target = std::clamp(from_pose_[j] ? angles_[j] : 0.0, jt.lower, jt.upper);
-    start_[static_cast<Eigen::Index>(j)] = std::clamp(q[j], jt.lower, jt.upper);
-    goal_[static_cast<Eigen::Index>(j)] = target;
-    const double dq = std::abs(target - q[j]);
-    largest = std::max(largest, dq);
-    if (dq > jt.velocity * config_.limiter.nominal_period) beyond_velocity = true;
+    start_[i] = std::clamp(q[j], jt.lower, jt.upper);
+    goal_[i] = target;
+    const double step = std::abs(target - previous_goal_[i]);
+    largest = std::max(largest, step);
+    if (step > jt.velocity * config_.limiter.nominal_period) beyond_velocity = true;
   }
-  if (!had_pose_) return true;  // the first pose
+  const bool had_pose = had_pose_;
+  previous_goal_ = goal_;
+  if (!had_pose) return true;  // the first pose
   if (now_ns - last_pose_ns_ > SecondsToNs(config_.transition_after)) return true;  // after a hold
-  if (largest <= config_.jump_tolerance) return false;
-  return beyond_velocity || !planner_->IsMotionValid(start_, goal_);
+  // a step beyond what DB's velocity limits allow in one pose period: plan around it
+  return largest > config_.jump_tolerance && beyond_velocity;
 }
 
 bool LimiterNode::StartTransition(const msg::BodyPose& pose, int64_t now_ns) {

@@ -17,9 +17,9 @@
 /// limiter's rules). A transition starts
 ///   - at the first pose,
 ///   - at the first pose after more than `transition_after` s without one (a hold),
-///   - when a pose jumps by more than `jump_tolerance` rad in some joint and either beyond what that
-///     joint's velocity limit allows in one nominal period, or along a straight line that is not
-///     collision-free (TransitionPlanner::IsMotionValid);
+///   - when the retargeted stream itself jumps: from one pose to the next, some joint moves more
+///     than `jump_tolerance` rad and more than its velocity limit allows in one nominal period (a
+///     stream that merely moves faster than DB is left to the rate limits, not planned around);
 /// and only when the plan takes longer than one nominal period (a target already at hand is tracked
 /// at once). Planning runs synchronously in the node's loop thread (not a DDS callback; the loop is
 /// not real-time: the plant interpolates), a few ms. While the trajectory plays, the loop publishes
@@ -57,7 +57,9 @@ struct LimiterNodeConfig {
   /// unless --transitions=false.
   bool transitions = false;
   double transition_after = 1.0;    ///< s without a pose after which the next one is reached by a transition
-  double jump_tolerance = 0.05;     ///< rad: smaller jumps never start a transition
+  /// rad per pose: smaller steps of the stream never start a transition. 0.25 rad in one frame is
+  /// 24 rad/s at 100 Hz, beyond any human joint: a discontinuity (a re-initialised IK, a new clip).
+  double jump_tolerance = 0.25;
   PlannerOptions planner = DefaultTransitionPlannerOptions();
 
   /// The node's planner settings: sim/planning's defaults with a 0.25 s search budget (the node
@@ -130,6 +132,7 @@ class LimiterNode {
   std::unique_ptr<TransitionPlanner> planner_;
   std::vector<bool> from_pose_;  // joint j's target taken from the pose (else 0), as the limiter's rules
   Eigen::VectorXd start_, goal_, sample_q_, sample_qd_, sample_qdd_;
+  Eigen::VectorXd previous_goal_;  // the previous pose's target (clamped): a jump is in the stream itself
   std::vector<double> zero_velocity_;
   JointTrajectory trajectory_;
   bool transitioning_ = false;

@@ -140,16 +140,33 @@ for r in "${order[@]}"; do
   started+=("$r")
   echo "$r ${pid[$r]}" >>"$run_dir/pids"
 done
-if [ $dashboard -eq 1 ] && [ -x "$build/bin/mimic-dashboard" ]; then
-  "$build/bin/mimic-dashboard" "${common[@]}" &
-  tail_pid=$!
+if [ $dashboard -eq 1 ] && [ -x "$build/bin/mimic-dashboard" ] && [ -t 1 ]; then
+  # the dashboard owns the terminal (foreground); a watcher ends it when a node stops
+  (
+    while :; do
+      for r in "${started[@]}"; do
+        if ! kill -0 "${pid[$r]}" 2>/dev/null; then
+          sleep 1
+          [ -f "$run_dir/dashboard.pid" ] && kill -TERM "$(cat "$run_dir/dashboard.pid")" 2>/dev/null
+          exit 0
+        fi
+      done
+      sleep 0.2
+    done
+  ) &
+  watcher=$!
+  bash -c 'echo $$ >"$0"; exec "$@"' "$run_dir/dashboard.pid" "$build/bin/mimic-dashboard" "${common[@]}"
+  kill "$watcher" 2>/dev/null
+  wait "$watcher" 2>/dev/null
+  dashboard_quit=1
 elif [ $quiet -eq 0 ]; then
   tail -q -n 0 -F "${started[@]/#/$run_dir/}" --pid=$$ 2>/dev/null | sed -u 's/^/  /' &
   tail_pid=$!
 fi
 
-# the run ends when the replayer ends (the trial is over), or any node dies, or on Ctrl-C
-while :; do
+# the run ends when the replayer ends (the trial is over), or any node dies, or on Ctrl-C (or
+# when the user quits the dashboard)
+while [ -z "${dashboard_quit:-}" ]; do
   alive=0
   for r in "${started[@]}"; do
     if kill -0 "${pid[$r]}" 2>/dev/null; then

@@ -48,7 +48,10 @@ struct Process {
 };
 
 Process Start(const std::string& name, const std::vector<std::string>& args) {
-  Process p{name, -1, ::testing::TempDir() + "/pipeline_" + name + ".log", -1};
+  Process p{name, -1,
+            ::testing::TempDir() + "/pipeline_" + ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+                "_" + name + ".log",
+            -1};
   std::vector<std::string> argv_s{kBin + "mimic-" + name};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
