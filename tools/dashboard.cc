@@ -172,14 +172,18 @@ int Run(const DashboardConfig& config) {
   opts.dds = "domain " + std::to_string(config.dds.domain) + " " + config.dds.transport;
 
   if (config.lines || !isatty(STDOUT_FILENO)) {
-    // for logs: one summary line per second, on whole seconds from the start
-    for (int64_t next = start_ns + mn::kNsPerSecond; !mn::StopRequested() && next <= stop_ns;
-         next += mn::kNsPerSecond) {
-      while (!mn::StopRequested() && mn::MonotonicNs() < next) mn::SleepUntilNs(std::min(next, mn::MonotonicNs() + 100'000'000));
-      if (mn::StopRequested()) break;
-      update_writers();
-      std::printf("%s\n", mt::SummaryLine(model.Snapshot(mn::MonotonicNs())).c_str());
-      std::fflush(stdout);
+    // for logs: one summary line per second, on whole seconds from the start, until the stop
+    int64_t next = start_ns + mn::kNsPerSecond;
+    while (!mn::StopRequested()) {
+      const int64_t now = mn::MonotonicNs();
+      if (now >= stop_ns) break;
+      if (now >= next) {
+        update_writers();
+        std::printf("%s\n", mt::SummaryLine(model.Snapshot(now)).c_str());
+        std::fflush(stdout);
+        next += mn::kNsPerSecond;
+      }
+      mn::SleepUntilNs(std::min({next, stop_ns, now + 100'000'000}));
     }
     return 0;
   }

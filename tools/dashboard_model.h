@@ -267,11 +267,12 @@ struct DashboardView {
 
   struct LimiterView {
     bool valid = false;
-    bool holding = false;
+    uint8_t status = 0;           ///< JointCommand.status of the newest command (COMMAND_*)
     uint64_t saturations = 0;     ///< JointCommand.saturations of the newest command
     int saturated_now = 0;        ///< joints saturated in the newest command
     std::string saturated_names;  ///< their names, comma-separated
-    uint64_t hold_commands = 0;   ///< COMMAND_HOLDING commands seen
+    uint64_t hold_commands = 0;        ///< COMMAND_HOLDING commands seen
+    uint64_t transition_commands = 0;  ///< COMMAND_TRANSITION commands seen
   } limiter;
 
   struct PlantView {
@@ -291,6 +292,16 @@ struct DashboardView {
   bool markers_valid = false;
   uint32_t markers_visible = 0, markers_total = 0;
 };
+
+/// The limiter's state for people: tracking, HOLDING or TRANSITION (JointCommand.status).
+inline const char* CommandStatusText(uint8_t status) {
+  switch (status) {
+    case msg::COMMAND_TRACKING: return "tracking";
+    case msg::COMMAND_HOLDING: return "HOLDING";
+    case msg::COMMAND_TRANSITION: return "TRANSITION";
+    default: return "status?";
+  }
+}
 
 inline const char* NodeStateText(NodeState s) {
   switch (s) {
@@ -342,12 +353,10 @@ class DashboardModel {
     std::lock_guard<std::mutex> lock(mutex_);
     Arrived(Stream::kJointCommand, c.seq(), rx_ns);
     limiter_valid_ = true;
-    limiter_holding_ = c.status() == msg::COMMAND_HOLDING;
-    if (limiter_holding_) {
-      ++hold_commands_;
-    } else {
-      AddStages(Stream::kJointCommand, c.stamps(), rx_ns);
-    }
+    limiter_status_ = c.status();
+    if (c.status() == msg::COMMAND_HOLDING) ++hold_commands_;
+    if (c.status() == msg::COMMAND_TRANSITION) ++transition_commands_;
+    if (c.status() == msg::COMMAND_TRACKING) AddStages(Stream::kJointCommand, c.stamps(), rx_ns);
     saturations_ = c.saturations();
     saturated_mask_ = c.saturated();
   }
@@ -469,7 +478,7 @@ class DashboardModel {
     v.ik.markers_used = markers_used_;
 
     v.limiter.valid = limiter_valid_;
-    v.limiter.holding = limiter_holding_;
+    v.limiter.status = limiter_status_;
     v.limiter.saturations = saturations_;
     v.limiter.saturated_now = std::popcount(saturated_mask_);
     for (size_t j = 0; j < 32; ++j) {
@@ -478,6 +487,7 @@ class DashboardModel {
       v.limiter.saturated_names += j < joint_names_.size() ? joint_names_[j] : "joint " + std::to_string(j);
     }
     v.limiter.hold_commands = hold_commands_;
+    v.limiter.transition_commands = transition_commands_;
 
     v.plant.valid = plant_valid_;
     v.plant.holding = plant_holding_;
@@ -547,8 +557,9 @@ class DashboardModel {
   uint64_t reinitialisations_ = 0, held_ = 0, failed_ = 0, frames_skipped_ = 0;
   uint32_t markers_used_ = 0;
 
-  bool limiter_valid_ = false, limiter_holding_ = false;
-  uint64_t saturations_ = 0, hold_commands_ = 0;
+  bool limiter_valid_ = false;
+  uint8_t limiter_status_ = 0;
+  uint64_t saturations_ = 0, hold_commands_ = 0, transition_commands_ = 0;
   uint32_t saturated_mask_ = 0;
 
   bool plant_valid_ = false, plant_holding_ = false;

@@ -159,12 +159,13 @@ inline std::vector<std::string> RenderScreen(const DashboardView& v, const Rende
                       ik.valid ? Count(ik.frames_skipped, 1).c_str() : "--",
                       v.markers_valid && ik.valid ? Fmt("%u/%u", ik.markers_used, v.markers_total).c_str() : "--"));
   const auto& lim = v.limiter;
-  lines.push_back(Fmt("limiter  %s | saturations %s | saturated now %s%s | hold commands %s",
-                      lim.valid ? (lim.holding ? "HOLDING" : "tracking") : "--",
+  lines.push_back(Fmt("limiter  %s | saturations %s | saturated now %s%s | hold commands %s | transition commands %s",
+                      lim.valid ? CommandStatusText(lim.status) : "--",
                       lim.valid ? Count(lim.saturations, 1).c_str() : "--",
                       lim.valid ? Fmt("%d", lim.saturated_now).c_str() : "--",
                       lim.saturated_now ? (" (" + lim.saturated_names + ")").c_str() : "",
-                      lim.valid ? Count(lim.hold_commands, 1).c_str() : "--"));
+                      lim.valid ? Count(lim.hold_commands, 1).c_str() : "--",
+                      lim.valid ? Count(lim.transition_commands, 1).c_str() : "--"));
   const auto& pl = v.plant;
   lines.push_back(Fmt("plant    %s | tracking error rms p50 %s deg max %s deg | PD deadline misses %s | torque sat %s | "
                       "clamped %s | sim %s s",
@@ -204,7 +205,7 @@ inline std::string SummaryLine(const DashboardView& v) {
   line += Fmt(" | ik it %s res %s mm reinit %llu", Num(v.ik.iterations.valid, v.ik.iterations.p50, 1, 0).c_str(),
               Num(v.ik.residual_median_m.valid, v.ik.residual_median_m.p50 * 1e3, 1, 2).c_str(),
               static_cast<unsigned long long>(v.ik.reinitialisations));
-  line += Fmt(" | limiter %s sat %llu", v.limiter.valid ? (v.limiter.holding ? "HOLDING" : "tracking") : "--",
+  line += Fmt(" | limiter %s sat %llu", v.limiter.valid ? CommandStatusText(v.limiter.status) : "--",
               static_cast<unsigned long long>(v.limiter.saturations));
   line += Fmt(" | plant err %s deg miss %llu",
               Num(v.plant.tracking_error_rms.valid, render_detail::Deg(v.plant.tracking_error_rms.p50), 1, 3).c_str(),

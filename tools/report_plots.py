@@ -43,6 +43,8 @@ STAGE_SOURCES = ["latency", "joint_command", "body_pose", "markers"]
 POSE_FAILED = 3
 POSE_REINITIALISED = 1
 COMMAND_TRACKING = 0
+COMMAND_HOLDING = 1
+COMMAND_TRANSITION = 2
 
 
 def read_csv(path):
@@ -199,10 +201,12 @@ def plot_joints(cmd, plant, joints, path):
             ax.plot(cmd["t_s"], np.degrees(cmd[f"target_{j}"]), "-", linewidth=0.8, color="tab:blue",
                     label="target (mimic/joint_command)")
             if "status" in cmd:
-                hold = cmd["status"] != COMMAND_TRACKING
-                if hold.any():
-                    ax.plot(cmd["t_s"][hold], np.degrees(cmd[f"target_{j}"][hold]), ".", markersize=2,
-                            color="tab:red", label="held target")
+                for status, colour, label in [(COMMAND_HOLDING, "tab:red", "held target"),
+                                              (COMMAND_TRANSITION, "tab:purple", "planned transition")]:
+                    mark = cmd["status"] == status
+                    if mark.any():
+                        ax.plot(cmd["t_s"][mark], np.degrees(cmd[f"target_{j}"][mark]), ".", markersize=2,
+                                color=colour, label=label)
         ax.set_ylabel(f"{j}, deg", fontsize=8)
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=8, loc="upper right")
@@ -260,7 +264,8 @@ def main():
     cmd, plant = tables["joint_command"], tables["plant_state"]
     if cmd is not None or plant is not None:
         plot_joints(cmd, plant, joints, os.path.join(d, "joints.png"))
-        figures.append(("joints.png", "Joint targets after the limiter against the simulated DB's angles: "
+        figures.append(("joints.png", "Joint targets after the limiter (red: held, purple: planned transition) "
+                        "against the simulated DB's angles: "
                         + ", ".join(joints) + "."))
     else:
         missing.append("joints: neither mimic/joint_command nor mimic/plant_state in the recording")

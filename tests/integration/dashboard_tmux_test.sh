@@ -82,14 +82,14 @@ all_gone() { shows "replayer GONE.*ik GONE.*limiter GONE.*plant GONE"; }
 ik_gone_and_holding() { shows "  ik GONE" && shows "limiter  HOLDING"; }
 ik_back() { shows "  ik alive (back 1)" && shows "limiter  tracking" && rate_above_zero mimic/body_pose &&
             restarts_at_least mimic/body_pose 1; }
-# dead, and its exit status or signal known (tmux sets them just after pane_dead)
-pane_dead() { tmux -L "$sock" display-message -p -t dash '#{pane_dead}:#{pane_dead_status}#{pane_dead_signal}' 2>/dev/null |
-              grep -q '^1:.'; }
+# the dashboard's exit status, written by the pane's shell (tmux 3.3 may leave the pane's process a
+# zombie without a status)
+ended() { [ -s "$work/dashboard.status" ]; }
 
-# 1. the dashboard first, in a 160x45 window that stays after it exits (to read its status)
-tmux -L "$sock" -f /dev/null new-session -d -s dash -x 160 -y 45 "sleep 600" || fail "tmux did not start"
-tmux -L "$sock" set-option -t dash remain-on-exit on >/dev/null
-tmux -L "$sock" respawn-pane -k -t dash "exec $bin/mimic-dashboard --domain $domain --refresh 5"
+# 1. the dashboard first, in a 160x45 window; the pane's shell keeps its exit status
+tmux -L "$sock" -f /dev/null new-session -d -s dash -x 160 -y 45 \
+  "$bin/mimic-dashboard --domain $domain --refresh 5; echo \$? >$work/dashboard.status; sleep 600" ||
+  fail "tmux did not start"
 wait_for "dashboard before the pipeline, nodes not seen" shows "replayer not seen  ik not seen  limiter not seen  plant not seen"
 
 # 2. the pipeline
@@ -122,9 +122,9 @@ wait_for "redrawn at 120x40 after the resize" shows "  120x40  "
 
 # 7. 'q' quits, status 0
 tmux -L "$sock" send-keys -t dash q
-wait_for "dashboard ended by 'q'" pane_dead
-status="$(tmux -L "$sock" display-message -p -t dash '#{pane_dead_status}/#{pane_dead_signal}')"
-[ "$status" = "0/" ] || fail "dashboard exit status/signal $status after 'q'"
+wait_for "dashboard ended by 'q'" ended
+status="$(cat "$work/dashboard.status")"
+[ "$status" = "0" ] || fail "dashboard exit status $status after 'q'"
 
 # 8. not a terminal: one summary line per second, with live values
 "$bin/mimic-dashboard" --domain "$domain" --duration 4.5 >"$work/lines.txt" 2>"$work/lines.err" </dev/null ||

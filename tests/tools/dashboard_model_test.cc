@@ -177,7 +177,7 @@ TEST_F(DashboardModelTest, RatesLatenciesAndCountersOfASteadyPipeline) {
   EXPECT_EQ(v.limiter.saturations, 40u + 299u);
   EXPECT_EQ(v.limiter.saturated_now, 2);
   EXPECT_EQ(v.limiter.saturated_names, "waist_pitch,waist_yaw");
-  EXPECT_FALSE(v.limiter.holding);
+  EXPECT_EQ(v.limiter.status, msg::COMMAND_TRACKING);
   EXPECT_EQ(v.plant.missed_deadlines, 2u);
   EXPECT_EQ(v.markers_visible, 3u);
   for (const auto& n : v.nodes) EXPECT_EQ(n.state, NodeState::kAlive) << n.name;
@@ -227,11 +227,27 @@ TEST_F(DashboardModelTest, HoldingCommandsShowTheHold) {
   hold.status(msg::COMMAND_HOLDING);
   model.OnJointCommand(hold, kStart + kS);
   const DashboardView v = model.Snapshot(kStart + kS);
-  EXPECT_TRUE(v.limiter.holding);
+  EXPECT_EQ(v.limiter.status, msg::COMMAND_HOLDING);
   EXPECT_EQ(v.limiter.hold_commands, 1u);
   const auto lines = RenderScreen(v, RenderOptions{});
   bool shown = false;
   for (const auto& l : lines) shown = shown || l.find("limiter  HOLDING") != std::string::npos;
+  EXPECT_TRUE(shown);
+}
+
+TEST_F(DashboardModelTest, TransitionCommandsShowTheTransitionAndAddNoLatency) {
+  AllAlive(1);
+  msg::JointCommand c;
+  c.seq(0);
+  c.status(msg::COMMAND_TRANSITION);
+  c.stamps(Stamps(kStart, kMs));  // whatever it carries, a planned sample is no frame's latency
+  model.OnJointCommand(c, kStart + 10 * kMs);
+  const DashboardView v = model.Snapshot(kStart + kS);
+  EXPECT_EQ(v.limiter.status, msg::COMMAND_TRANSITION);
+  EXPECT_EQ(v.limiter.transition_commands, 1u);
+  EXPECT_FALSE(v.stages[static_cast<int>(Stage::kIkToLimiter)].ns.valid);
+  bool shown = false;
+  for (const auto& l : RenderScreen(v, RenderOptions{})) shown = shown || l.find("limiter  TRANSITION") != std::string::npos;
   EXPECT_TRUE(shown);
 }
 

@@ -233,9 +233,11 @@ double Ms(int64_t from, int64_t to) { return from && to ? static_cast<double>(to
 
 std::string Text(const mimic_msgs_msg_JointCommand& c) {
   std::string s;
-  Put(s, "joint_command %" PRIu64 " (frame %" PRIu64 ") %s", c.seq, c.source_seq,
-      c.status == mimic_msgs_msg_COMMAND_HOLDING ? "HOLDING" : "tracking");
-  if (c.status != mimic_msgs_msg_COMMAND_HOLDING) {
+  const char* status = c.status == mimic_msgs_msg_COMMAND_TRACKING  ? "tracking"
+                       : c.status == mimic_msgs_msg_COMMAND_HOLDING ? "HOLDING"
+                                                                    : "TRANSITION";
+  Put(s, "joint_command %" PRIu64 " (frame %" PRIu64 ") %s", c.seq, c.source_seq, status);
+  if (c.status == mimic_msgs_msg_COMMAND_TRACKING) {
     Put(s, ", capture->limited %.3f ms", Ms(c.stamps.capture_ns, c.stamps.limiter_done_ns));
   }
   Put(s, ", %d saturated, deg:", __builtin_popcount(c.saturated));
