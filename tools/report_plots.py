@@ -106,6 +106,14 @@ def rolling_median(y, n):
     return np.median(windows, axis=1)
 
 
+def rolling_mean(y, n):
+    if len(y) < n:
+        return y
+    pad = n // 2
+    padded = np.pad(y, (pad, n - 1 - pad), mode="edge")
+    return np.convolve(padded, np.ones(n) / n, mode="valid")
+
+
 def plot_latency_cdf(stages, path):
     fig, ax = plt.subplots(figsize=(9, 5.5))
     for s in stages:
@@ -176,16 +184,23 @@ def plot_iterations(pose, path):
     frame = pose["source_seq"][ok]
     it = pose["iterations"][ok]
     fig, (ax, axh) = plt.subplots(1, 2, figsize=(11, 4.2), gridspec_kw={"width_ratios": [3, 1]})
-    ax.plot(frame, it, "-", linewidth=0.6, color="tab:green")
+    # integer counts: one dot per frame (a line would fill the band), and the rolling mean
+    ax.plot(frame, it, ".", markersize=2, alpha=0.4, color="tab:green", label="frame")
+    ax.plot(frame, rolling_mean(it, 51), "-", linewidth=1, color="black", label="rolling mean of 51")
     ax.set_xlabel("frame (MarkerFrame.seq)")
     ax.set_ylabel("solver iterations")
     ax.set_title("Iterations per frame (cf. the paper's Fig. 5: median 7, mean 10)")
     ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper right")
+    low = int(np.min(it)) if len(it) else 0
     top = int(np.max(it)) if len(it) else 1
-    axh.hist(it, bins=np.arange(0, top + 2) - 0.5, orientation="horizontal", color="tab:green")
+    ax.set_ylim(low - 0.5, top + 0.5)
+    ax.yaxis.get_major_locator().set_params(integer=True)
+    axh.hist(it, bins=np.arange(low, top + 2) - 0.5, orientation="horizontal", color="tab:green")
     axh.set_xlabel("frames")
     axh.set_title(f"median {np.median(it):.0f}, mean {np.mean(it):.1f}", fontsize=9)
     axh.set_ylim(ax.get_ylim())
+    axh.yaxis.get_major_locator().set_params(integer=True)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
