@@ -111,10 +111,7 @@ void LimiterNode::HandlePose(const msg::BodyPose& pose, int64_t now_ns) {
     const bool needed = NeedsTransition(now_ns);
     last_pose_ns_ = now_ns;
     had_pose_ = true;
-    if (needed) {
-      StartTransition(pose, now_ns);
-      return;  // the first sample, or the held posture, is published
-    }
+    if (needed && StartTransition(pose, now_ns)) return;  // the first sample, or the held posture, is published
   }
   const int64_t sample_ns = pose.stamps().capture_ns() > 0 ? pose.stamps().capture_ns() : now_ns;
   if (!limiter_.OnTarget(angles_, sample_ns, now_ns)) {
@@ -179,15 +176,21 @@ bool LimiterNode::StartTransition(const msg::BodyPose& pose, int64_t now_ns) {
   PlanResult plan = planner_->Plan(start_, goal_);
   if (!plan.ok()) {
     ++transition_failures_;
+    // No collision-free path can start or end in a posture that is itself in contact (the plant
+    // simulates without self-collisions, and the performer's stream is not checked): there the
+    // rate-limited ramp of the JointLimiter takes over, said in the log. A search that ran out of
+    // time holds the posture and plans again at the next pose.
+    const bool ends_in_contact = plan.status == PlanStatus::kStartInvalid || plan.status == PlanStatus::kGoalInvalid;
     if (now_ns - last_failure_log_ns_ >= kNsPerSecond) {
       last_failure_log_ns_ = now_ns;
-      std::fprintf(stderr, "%s: no transition to pose %llu (%s): %s; holding, planning again at the next pose\n",
-                   config_.node.dds.name.c_str(), static_cast<unsigned long long>(pose.seq()),
-                   PlanStatusName(plan.status), plan.message.c_str());
+      std::fprintf(stderr, "%s: no transition to pose %llu (%s): %s; %s\n", config_.node.dds.name.c_str(),
+                   static_cast<unsigned long long>(pose.seq()), PlanStatusName(plan.status), plan.message.c_str(),
+                   ends_in_contact ? "ramping within the rate limits instead" : "holding, planning again at the next pose");
     }
+    if (ends_in_contact) return false;  // the caller tracks this pose through the JointLimiter
     // the current posture, at rest (start_ is it, clamped)
     PublishPosture(start_.data(), zero_velocity_.data(), msg::COMMAND_HOLDING);
-    return false;
+    return true;
   }
   if (plan.trajectory.duration() <= config_.limiter.nominal_period) {
     // at hand: track it at once

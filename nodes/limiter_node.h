@@ -103,8 +103,10 @@ class LimiterNode {
   void Fill(msg::JointCommand& command) const;
   /// Whether the pose in angles_ (accepted, finite) should be reached by a transition.
   bool NeedsTransition(int64_t now_ns);
-  /// Plans from the current command to goal_; on success starts playing it and returns true; on
-  /// failure publishes the current posture at rest and returns false.
+  /// Plans from the current command to goal_; on success starts playing it and returns true. When
+  /// the search runs out of time it publishes the current posture at rest and returns true (handled).
+  /// When the start or the goal is itself in contact (no collision-free path exists) it returns
+  /// false: the caller tracks the pose through the JointLimiter's rate limits.
   bool StartTransition(const msg::BodyPose& pose, int64_t now_ns);
   /// Publishes the trajectory's sample due at now_ns; ends the transition after its last sample.
   void PlayTransition(int64_t now_ns);
