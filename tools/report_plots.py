@@ -288,7 +288,21 @@ def main():
     # tables for the page
     sessions = [(i, s["start"], s["host"], f'{s["domain"]} {s["transport"]}', s["command"])
                 for i, s in enumerate(summary["sessions"])]
-    topics = [(t["topic"], t["type"], t["samples"], t["csv"]) for t in summary["topics"]]
+    def seq_gaps(csv_name):
+        """Sequence numbers missing in each run of a topic's publisher (a session, cut where the numbers
+        start again: a restart): lost on the way to the recorder, or never published."""
+        t = tables.get(csv_name[:-4]) if csv_name.endswith(".csv") else None
+        if t is None or "seq" not in t:
+            return ""
+        gaps = 0
+        for session in np.unique(t["session"]):
+            seq = t["seq"][t["session"] == session]  # in arrival order
+            for run in np.split(seq, np.where(np.diff(seq) < -64)[0] + 1):
+                run = np.unique(run)
+                gaps += int(run[-1] - run[0] + 1 - len(run))
+        return gaps
+
+    topics = [(t["topic"], t["type"], t["samples"], seq_gaps(t["csv"]), t["csv"]) for t in summary["topics"]]
     lat_rows = []
     for s in stages:
         if s is None:
@@ -336,7 +350,7 @@ def main():
     parts.append("</p><p>Timestamps are CLOCK_MONOTONIC of the hosts that took them: across hosts the latency "
                  "figures need synchronised clocks (PTP/chrony).</p>")
     parts += ["<h2>Sessions</h2>", table(sessions, ["#", "started", "host", "domain", "command"]),
-              "<h2>Topics</h2>", table(topics, ["topic", "type", "samples", "CSV"])]
+              "<h2>Topics</h2>", table(topics, ["topic", "type", "samples", "gaps in seq", "CSV"])]
     if lat_rows:
         parts += ["<h2>Latency, ms</h2>", table(lat_rows, ["stage", "from", "n", "p50", "p99", "max"])]
     if solver_rows:
