@@ -5,20 +5,21 @@ find_program(MIMIC_FASTDDSGEN fastddsgen REQUIRED)
 
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen/idl)
 file(GLOB idl_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.idl)
+# One fastddsgen run for all files: each file includes stamps.idl, and every run that reads it writes
+# stamps.* again, so separate runs in parallel would write the same files at once.
 set(generated)
 foreach(idl ${idl_files})
   get_filename_component(stem ${idl} NAME_WE)
-  set(outputs ${gen_dir}/${stem}.h ${gen_dir}/${stem}.cxx
-              ${gen_dir}/${stem}PubSubTypes.h ${gen_dir}/${stem}PubSubTypes.cxx)
-  add_custom_command(
-    OUTPUT ${outputs}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
-    COMMAND ${MIMIC_FASTDDSGEN} -replace -d ${gen_dir} -I ${CMAKE_CURRENT_SOURCE_DIR} ${idl}
-    DEPENDS ${idl} ${CMAKE_CURRENT_SOURCE_DIR}/stamps.idl
-    COMMENT "fastddsgen ${stem}.idl"
-    VERBATIM)
-  list(APPEND generated ${outputs})
+  list(APPEND generated ${gen_dir}/${stem}.h ${gen_dir}/${stem}.cxx
+                        ${gen_dir}/${stem}PubSubTypes.h ${gen_dir}/${stem}PubSubTypes.cxx)
 endforeach()
+add_custom_command(
+  OUTPUT ${generated}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
+  COMMAND ${MIMIC_FASTDDSGEN} -replace -d ${gen_dir} -I ${CMAKE_CURRENT_SOURCE_DIR} ${idl_files}
+  DEPENDS ${idl_files}
+  COMMENT "fastddsgen idl/*.idl"
+  VERBATIM)
 
 # Generated code is not ours to keep warning-free; mimic's own code includes it as a system header.
 set_source_files_properties(${generated} PROPERTIES COMPILE_OPTIONS "-w")

@@ -1,7 +1,7 @@
 // mimic-cyclone-subscriber: an external program that subscribes to mimic's topics with Eclipse Cyclone
 // DDS (not Fast DDS, which mimic itself uses), from types that Cyclone's idlc compiled out of the same
 // idl/*.idl files. It knows nothing of mimic's code: only the topic names, the types and the QoS
-// documented in tools/TOPICS.md. It prints joint commands and latency records (or any mimic topic),
+// documented in README.md, "Topics". It prints joint commands and latency records (or any mimic topic),
 // for people (--format text) or as one canonical line of every field per sample (--format values),
 // which the interop test compares with what Fast DDS delivered.
 //
@@ -323,7 +323,7 @@ const TopicSpec kTopics[] = {
      Print<mimic_msgs_msg_PerformerModel>},
 };
 
-// The reader QoS that matches mimic's writers (tools/TOPICS.md): streams best effort keep last 1;
+// The reader QoS that matches mimic's writers (README.md, "Topics"): streams best effort keep last 1;
 // latency reliable keep last 256; model reliable, transient local, keep last 1.
 dds_qos_t* ReaderQos(const std::string& name) {
   dds_qos_t* qos = dds_create_qos();
