@@ -90,6 +90,19 @@ std::string Read(const std::string& path) {
   return ss.str();
 }
 
+// Stops the nodes on SIGINT, as a user's Ctrl-C does; one that does not stop within 10 s is killed
+// and reported.
+void StopNodes(std::vector<Process>& nodes) {
+  for (Process& p : nodes) kill(p.pid, SIGINT);
+  for (Process& p : nodes) {
+    if (!WaitExit(p, 10.0)) {
+      kill(p.pid, SIGKILL);
+      WaitExit(p, 5.0);
+      ADD_FAILURE() << p.name << " did not stop on SIGINT; log:\n" << Read(p.log);
+    }
+  }
+}
+
 TEST(Pipeline, FourProcessesOnTheBundledClip) {
   ASSERT_EQ(access((kData + "performer.yaml").c_str(), R_OK), 0) << "the build generates " << kData;
   const KinematicModel db = KinematicModel::Db();
@@ -139,14 +152,7 @@ TEST(Pipeline, FourProcessesOnTheBundledClip) {
   // the replay ends by itself; then every other node stops cleanly on SIGINT
   const bool replay_ended = WaitExit(replayer, kReplaySeconds + 40.0);
   SleepUntilNs(MonotonicNs() + 500'000'000);  // the last commands reach the plant
-  for (Process& p : nodes) kill(p.pid, SIGINT);
-  for (Process& p : nodes) {
-    if (!WaitExit(p, 10.0)) {
-      kill(p.pid, SIGKILL);
-      WaitExit(p, 5.0);
-      ADD_FAILURE() << p.name << " did not stop on SIGINT; log:\n" << Read(p.log);
-    }
-  }
+  StopNodes(nodes);
   if (!replay_ended) {
     kill(replayer.pid, SIGKILL);
     WaitExit(replayer, 5.0);
@@ -261,13 +267,8 @@ TEST(Pipeline, StartsIntoRaisedArmsWithoutSelfContact) {
                                              "--status-period", "2"}));
   const bool replay_ended = WaitExit(replayer, 60.0);
   SleepUntilNs(MonotonicNs() + 500'000'000);
-  for (Process& p : nodes) kill(p.pid, SIGINT);
-  for (Process& p : nodes) {
-    if (!WaitExit(p, 10.0)) {
-      kill(p.pid, SIGKILL);
-      WaitExit(p, 5.0);
-      ADD_FAILURE() << p.name << " did not stop on SIGINT";
-    }
+  StopNodes(nodes);
+  for (const Process& p : nodes) {
     EXPECT_TRUE(WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0) << p.name << "; log:\n" << Read(p.log);
   }
   ASSERT_TRUE(replay_ended) << Read(replayer.log);
