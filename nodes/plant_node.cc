@@ -78,7 +78,8 @@ void PlantNode::RunTick(const Tick& tick) {
     int clamped = 0;
     const int64_t vertex = controller_.AddTarget(std::span<const double>(c.position().data(), static_cast<size_t>(n)),
                                                  static_cast<double>(c.period_ns()) * 1e-9, &clamped,
-                                                 c.status() == msg::COMMAND_TRACKING);
+                                                 c.status() != msg::COMMAND_HOLDING);
+    vertex_status_[static_cast<size_t>(vertex) % vertex_status_.size()] = c.status();
     if (clamped > 0) clamped_.fetch_add(1, std::memory_order_relaxed);
     if (c.status() == msg::COMMAND_TRACKING) {
       if (pending_count_ == pending_.size()) {  // cannot happen with the playout's 32 vertices
@@ -120,6 +121,14 @@ void PlantNode::RunTick(const Tick& tick) {
     --pending_count_;
   }
 
+  // a planned transition is under way while the play-head moves towards (or, waiting for the next
+  // sample, stands at) a transition command, until fresh commands stop
+  const bool transition = !controller_.holding() && current > 0 &&
+                          vertex_status_[static_cast<size_t>(current) % vertex_status_.size()] ==
+                              msg::COMMAND_TRANSITION;
+  if (transition && !in_transition_) ++transitions_;
+  in_transition_ = transition;
+
   FillState(tick);
   states_out_.Push(state_);
 }
@@ -132,6 +141,8 @@ void PlantNode::FillState(const Tick& tick) {
   state_.sim_time(controller_.plant().time());
   state_.command_seq(last_command_seq_);
   state_.holding(controller_.holding());
+  state_.transition(in_transition_);
+  state_.transitions(transitions_);
   state_.num_joints(static_cast<uint32_t>(n));
   std::copy_n(controller_.position().begin(), n, state_.position().begin());
   std::copy_n(controller_.velocity().begin(), n, state_.velocity().begin());

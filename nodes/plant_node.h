@@ -14,6 +14,12 @@
 ///   capture -> applied, PD period
 ///   jitter, missed deadlines, tracking error.
 /// Latency records are made for tracking commands only (held commands carry no capture stamp).
+///
+/// PlantState.transition is true on the ticks whose reference moves towards a command of status
+/// COMMAND_TRANSITION (the play-head's current vertex, also while it waits there for the next sample;
+/// false once the next command is not a transition's, or the plant holds), so
+/// a subscriber sees when a planned transition is under way in the robot's own motion, not when the
+/// limiter sent it; PlantState.transitions counts its rising edges.
 
 #include <array>
 #include <atomic>
@@ -95,6 +101,11 @@ class PlantNode {
   msg::PlantState state_;
   uint64_t last_command_seq_ = 0, record_seq_ = 0;
   bool have_command_seq_ = false;
+  // JointCommand.status of the playout's vertices, by vertex id modulo the size (the playout keeps
+  // 32 vertices, so a slot is not reused while its vertex can still be played)
+  std::array<uint8_t, 128> vertex_status_{};
+  bool in_transition_ = false;
+  uint64_t transitions_ = 0;
   // counters shared with the publishing thread
   std::atomic<int64_t> ticks_{0}, missed_{0};
   std::atomic<uint64_t> received_{0}, lost_{0}, clamped_{0}, rejected_{0}, records_{0}, pending_overflows_{0};

@@ -278,6 +278,8 @@ struct DashboardView {
   struct PlantView {
     bool valid = false;
     bool holding = false;
+    bool transition = false;     ///< PlantState.transition: a planned transition under way
+    uint64_t transitions = 0;    ///< PlantState.transitions
     Summary tracking_error_rms;  ///< rad
     uint64_t missed_deadlines = 0, torque_saturations = 0, commands_clamped = 0;
     double sim_time = 0;
@@ -365,6 +367,8 @@ class DashboardModel {
     Arrived(Stream::kPlantState, s.seq(), rx_ns);
     plant_valid_ = true;
     plant_holding_ = s.holding();
+    plant_transition_ = s.transition();
+    plant_transitions_ = s.transitions();
     tracking_.Add(rx_ns, s.tracking_error_rms());
     missed_deadlines_ = s.missed_deadlines();
     torque_saturations_ = s.torque_saturations();
@@ -491,6 +495,8 @@ class DashboardModel {
 
     v.plant.valid = plant_valid_;
     v.plant.holding = plant_holding_;
+    v.plant.transition = plant_transition_;
+    v.plant.transitions = plant_transitions_;
     tracking_.ValuesSince(since, scratch_);
     v.plant.tracking_error_rms = Summarise(scratch_);
     v.plant.missed_deadlines = missed_deadlines_;
@@ -562,7 +568,8 @@ class DashboardModel {
   uint64_t saturations_ = 0, hold_commands_ = 0, transition_commands_ = 0;
   uint32_t saturated_mask_ = 0;
 
-  bool plant_valid_ = false, plant_holding_ = false;
+  bool plant_valid_ = false, plant_holding_ = false, plant_transition_ = false;
+  uint64_t plant_transitions_ = 0;
   TimedWindow tracking_;
   uint64_t missed_deadlines_ = 0, torque_saturations_ = 0, commands_clamped_ = 0;
   double sim_time_ = 0;

@@ -167,9 +167,10 @@ inline std::vector<std::string> RenderScreen(const DashboardView& v, const Rende
                       lim.valid ? Count(lim.hold_commands, 1).c_str() : "--",
                       lim.valid ? Count(lim.transition_commands, 1).c_str() : "--"));
   const auto& pl = v.plant;
-  lines.push_back(Fmt("plant    %s | tracking error rms p50 %s deg max %s deg | PD deadline misses %s | torque sat %s | "
-                      "clamped %s | sim %s s",
-                      pl.valid ? (pl.holding ? "HOLDING" : "tracking") : "--",
+  lines.push_back(Fmt("plant    %s | transitions %s | tracking error rms p50 %s deg max %s deg | PD deadline misses %s | "
+                      "torque sat %s | clamped %s | sim %s s",
+                      pl.valid ? (pl.holding ? "HOLDING" : pl.transition ? "TRANSITION" : "tracking") : "--",
+                      pl.valid ? Count(pl.transitions, 1).c_str() : "--",
                       Num(pl.tracking_error_rms.valid, render_detail::Deg(pl.tracking_error_rms.p50), 1, 3).c_str(),
                       Num(pl.tracking_error_rms.valid, render_detail::Deg(pl.tracking_error_rms.max), 1, 3).c_str(),
                       pl.valid ? Count(pl.missed_deadlines, 1).c_str() : "--",

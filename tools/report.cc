@@ -199,7 +199,8 @@ void Table<mn::JointCommandTopic>::Row(const msg::JointCommand& c) {
 
 template <>
 void Table<mn::PlantStateTopic>::Header() {
-  out_ << "session,t_s,seq,tick_ns,wake_ns,sim_time,command_seq,source_seq,holding,tracking_error_rms,"
+  out_ << "session,t_s,seq,tick_ns,wake_ns,sim_time,command_seq,source_seq,holding,transition,transitions,"
+          "tracking_error_rms,"
           "missed_deadlines,torque_saturations,commands_received,commands_clamped";
   JointColumns("position_");
   JointColumns("reference_");
@@ -208,7 +209,8 @@ void Table<mn::PlantStateTopic>::Header() {
 template <>
 void Table<mn::PlantStateTopic>::Row(const msg::PlantState& s) {
   out_ << s.seq() << ',' << s.tick_ns() << ',' << s.wake_ns() << ',' << s.sim_time() << ',' << s.command_seq() << ','
-       << s.source_seq() << ',' << (s.holding() ? 1 : 0) << ',' << s.tracking_error_rms() << ','
+       << s.source_seq() << ',' << (s.holding() ? 1 : 0) << ',' << (s.transition() ? 1 : 0) << ','
+       << s.transitions() << ',' << s.tracking_error_rms() << ','
        << s.missed_deadlines() << ',' << s.torque_saturations() << ',' << s.commands_received() << ','
        << s.commands_clamped();
   JointValues(s.position().data(), s.num_joints());

@@ -331,6 +331,8 @@ def main():
             ("tracking error RMS p50 / max, deg", f"{np.degrees(np.median(err)):.3f} / {np.degrees(np.max(err)):.3f}"),
             ("missed deadlines (last)", int(plant["missed_deadlines"][-1])),
             ("ticks holding", int(np.sum(plant["holding"] > 0))),
+            ("ticks in a planned transition / transitions begun",
+             f'{int(np.sum(plant["transition"] > 0))} / {int(plant["transitions"][-1])}'),
         ]
 
     parts = [

@@ -112,7 +112,8 @@ std::string Values(const msg::PlantState& p) {
          " source_seq=%" PRIu64,
       p.seq(), p.tick_ns(), p.wake_ns(), p.sim_time(), p.command_seq(), p.source_seq());
   PutStamps(s, p.stamps());
-  Put(s, " holding=%d num_joints=%" PRIu32, p.holding() ? 1 : 0, p.num_joints());
+  Put(s, " holding=%d transition=%d transitions=%" PRIu64 " num_joints=%" PRIu32, p.holding() ? 1 : 0,
+      p.transition() ? 1 : 0, p.transitions(), p.num_joints());
   const uint32_t n = Joints(p.num_joints());
   PutDoubles(s, "position", p.position().data(), n);
   PutDoubles(s, "velocity", p.velocity().data(), n);
@@ -360,6 +361,8 @@ msg::PlantState State(uint64_t k) {
   s.stamps().plant_receive_ns(s.stamps().limiter_done_ns() + 80'000);
   s.stamps().plant_apply_ns(s.stamps().plant_receive_ns() + 1'900'000);
   s.holding(k % 7 == 0);
+  s.transition(k % 5 == 1);
+  s.transitions(k / 5 + 11);
   s.num_joints(30);
   for (int j = 0; j < 30; ++j) {
     s.position()[j] = 0.01 * j - 1e-4 * static_cast<double>(k);

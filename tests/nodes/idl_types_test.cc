@@ -100,6 +100,8 @@ TEST(IdlTypes, PlantStateAndLatencyRecordRoundTrip) {
   s.source_seq(8);
   Fill(s.stamps(), 500);
   s.holding(true);
+  s.transition(true);
+  s.transitions(9);
   s.num_joints(30);
   for (int j = 0; j < 32; ++j) {
     s.position()[j] = 1.0 + j;

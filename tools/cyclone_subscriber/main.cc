@@ -194,7 +194,8 @@ std::string Values(const mimic_msgs_msg_PlantState& p) {
          " source_seq=%" PRIu64,
       p.seq, p.tick_ns, p.wake_ns, p.sim_time, p.command_seq, p.source_seq);
   PutStamps(s, p.stamps);
-  Put(s, " holding=%d num_joints=%" PRIu32, p.holding ? 1 : 0, p.num_joints);
+  Put(s, " holding=%d transition=%d transitions=%" PRIu64 " num_joints=%" PRIu32, p.holding ? 1 : 0,
+      p.transition ? 1 : 0, p.transitions, p.num_joints);
   const uint32_t n = Joints(p.num_joints);
   PutDoubles(s, "position", p.position, n);
   PutDoubles(s, "velocity", p.velocity, n);
@@ -274,7 +275,7 @@ std::string Text(const mimic_msgs_msg_BodyPose& p) {
 std::string Text(const mimic_msgs_msg_PlantState& p) {
   std::string s;
   Put(s, "plant_state tick %" PRIu64 " (sim %.3f s): %s, tracking error rms %.3f deg, %" PRIu64 " missed deadlines",
-      p.seq, p.sim_time, p.holding ? "HOLDING" : "tracking", p.tracking_error_rms * 180.0 / 3.14159265358979323846,
+      p.seq, p.sim_time, p.holding ? "HOLDING" : p.transition ? "TRANSITION" : "tracking", p.tracking_error_rms * 180.0 / 3.14159265358979323846,
       p.missed_deadlines);
   return s;
 }
