@@ -1,11 +1,14 @@
 // mimic-replayer: plays a recorded trial through the OPTOTRAK timing model in real time, on
-// absolute deadlines, as mimic/markers; publishes the performer model on mimic/model.
+// absolute deadlines, as mimic/markers; publishes the performer model on mimic/model. With
+// --joints FILE it plays a joint trajectory CSV (mimic-convert, mimic-concat) as mimic/body_pose
+// instead, for the limiter and the plant without the ik (nodes/joint_playback.h).
 #include <cstdio>
 #include <iostream>
 
 #include "nodes/clock.h"
 #include "nodes/endpoint.h"
 #include "nodes/flags.h"
+#include "nodes/joint_playback.h"
 #include "nodes/participant.h"
 #include "nodes/realtime.h"
 #include "nodes/replayer.h"
@@ -14,6 +17,64 @@
 #include "nodes/topics.h"
 
 namespace mn = mimic::nodes;
+
+namespace {
+
+struct LoopOptions {
+  double seconds = 0.0, wait_s = 10.0, status_period = 2.0;
+  int rt_priority = 0;
+};
+
+// Joint playback: the clip's frames as mimic/body_pose on absolute deadlines.
+int PlayJoints(const mn::JointPlaybackConfig& config, const mn::ParticipantOptions& dds, const LoopOptions& o) {
+  const mimic::KinematicModel db = mimic::KinematicModel::Db();
+  const mn::JointPlaybackCore core(db, config);
+  if (const std::string rt = mn::EnterRealtime(o.rt_priority); !rt.empty()) {
+    std::printf("mimic-replayer: normal scheduling (%s)\n", rt.c_str());
+  }
+  mn::Participant participant(dds);
+  mn::Writer<mn::BodyPoseTopic> poses(participant);
+  std::printf("mimic-replayer: %s, joint playback of %d frames at %.2f Hz (%.2f s) after a %.2f s lead-in, as "
+              "mimic/body_pose\n",
+              config.joints.c_str(), core.clip().num_frames(), core.rate_hz(), core.clip().duration(), config.lead_in);
+  std::fflush(stdout);
+  poses.WaitForMatch(1, mn::MonotonicNs() + mn::SecondsToNs(o.wait_s));
+
+  auto pose = std::make_unique<mimic_msgs::msg::BodyPose>();
+  mn::StatusReporter status("mimic-replayer", o.status_period, "frame due->published");
+  const int64_t start_ns = mn::MonotonicNs() + 20'000'000;
+  const int64_t stop_ns = o.seconds > 0 ? start_ns + mn::SecondsToNs(o.seconds) : INT64_MAX;
+  uint64_t late = 0;
+  for (int64_t k = 0; !mn::StopRequested(); ++k) {
+    if (!core.Fill(k, start_ns, *pose)) break;
+    const int64_t due = pose->stamps().capture_ns();
+    if (due >= stop_ns) break;
+    mn::SleepUntilNs(due);
+    const int64_t now = mn::MonotonicNs();
+    if (now - due > 1'000'000) ++late;
+    pose->stamps().publish_ns(now);
+    pose->stamps().ik_start_ns(now);
+    pose->stamps().ik_done_ns(now);
+    if (poses.Write(*pose)) {
+      status.CountEvent();
+    } else {
+      status.CountDrop();
+    }
+    status.AddLatency(now - due);
+    char extra[96];
+    std::snprintf(extra, sizeof(extra), "%sframe %lld | late %llu | subscribers %d",
+                  k < core.lead_in_frames() ? "lead-in, " : "", static_cast<long long>(core.ClipFrame(k) + 1),
+                  static_cast<unsigned long long>(late),
+                  poses.matched());
+    status.MaybePrint(now, extra);
+  }
+  std::printf("mimic-replayer: published %llu poses, %llu refused, %llu late by more than 1 ms\n",
+              static_cast<unsigned long long>(status.total_events()),
+              static_cast<unsigned long long>(status.total_drops()), static_cast<unsigned long long>(late));
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   mn::ReplayerConfig config;
@@ -26,6 +87,14 @@ int main(int argc, char** argv) {
                   "marker count), in real time, on mimic/markers; publishes the performer model on mimic/model.");
   flags.String("trial", &config.trial, "C3D or TRC file to play (e.g. build/data/synthetic/dance.c3d)");
   flags.String("model", &config.model, "performer model YAML (mimic-calibrate): marker names and order");
+  mn::JointPlaybackConfig joints;
+  flags.String("joints", &joints.joints,
+               "instead of a trial: a joint trajectory CSV (mimic-convert, mimic-concat) played as mimic/body_pose "
+               "to the limiter and plant (no ik); takes --speed --loop --start --seconds --lead-in");
+  flags.Double("lead-in", &joints.lead_in,
+               "with --joints: s the first frame is repeated before the clip, while the limiter moves the robot "
+               "there (0 for a clip that starts at the robot's posture, e.g. mimic-concat --from-zero)",
+               0, 600);
   flags.String("system", &config.system, "OPTOTRAK system", {"certus", "3020"});
   flags.Double("marker-frequency", &config.marker_frequency, "marker frequency, Hz (0: the system's maximum)", 0, 4600);
   flags.Double("rate", &config.rate, "frame rate, Hz (0: f_marker / (N + 2))", 0, 4600);
@@ -47,12 +116,30 @@ int main(int argc, char** argv) {
   flags.Double("status-period", &status_period, "seconds between status lines (0: none)", 0, 3600);
   try {
     if (flags.Parse(argc, argv) == mn::Flags::kHelp) return 0;
-    config.Validate();
+    if (!joints.joints.empty()) {
+      if (!config.trial.empty() || !config.model.empty()) {
+        throw std::invalid_argument("--joints: plays a joint trajectory instead of a trial; drop --trial and --model");
+      }
+      joints.speed = config.speed;
+      joints.loop = config.loop;
+      joints.start = config.start;
+      joints.Validate();
+    } else {
+      config.Validate();
+    }
   } catch (const std::exception& e) {
     std::cerr << "mimic-replayer: " << e.what() << "\n";
     return 2;
   }
   mn::InstallStopHandler();
+  if (!joints.joints.empty()) {
+    try {
+      return PlayJoints(joints, dds, LoopOptions{config.seconds, wait_s, status_period, rt_priority});
+    } catch (const std::exception& e) {
+      std::cerr << "mimic-replayer: " << e.what() << "\n";
+      return 1;
+    }
+  }
   try {
     mn::ReplayerCore core(config);
     // before the participant: its threads inherit the real-time policy

@@ -7,6 +7,11 @@
 # Options:
 #   --model FILE        performer model (default: the synthetic performer calibrated at build time)
 #   --trial FILE        C3D/TRC trial to replay (default: the bundled synthetic dance)
+#   --joints FILE       instead of a trial: play a joint trajectory CSV (mimic-convert, mimic-concat)
+#                       to the limiter and plant; roles default to plant limiter replayer (no ik).
+#                       The replayer's --lead-in (default 2 s) lets the limiter move the robot to
+#                       the first frame; pass --replayer-args "--lead-in 0" for a clip that starts
+#                       at zero (mimic-concat --from-zero)
 #   --seconds S         stop after S seconds of replay (default: the whole trial)
 #   --loop              replay the trial in a loop (until Ctrl-C or --seconds)
 #   --transport T       shm (one host, default) or udp (across hosts)
@@ -26,18 +31,19 @@ set -uo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${MIMIC_BUILD_DIR:-$root/build}"
-model="" trial="" seconds="" loop=0 transport="shm" domain=0 run_dir="" quiet=0 dashboard=0
+model="" trial="" joints="" seconds="" loop=0 transport="shm" domain=0 run_dir="" quiet=0 dashboard=0
 noise=0.2 occlusion=0.02
 declare -A extra=([ik]="" [limiter]="" [plant]="" [replayer]="")
 roles=()
 
-usage() { sed -n '2,24p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,29p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 die() { echo "launch: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
   case "$1" in
     --model) model="${2:?--model needs a file}"; shift 2 ;;
     --trial) trial="${2:?--trial needs a file}"; shift 2 ;;
+    --joints) joints="${2:?--joints needs a file}"; shift 2 ;;
     --seconds) seconds="${2:?--seconds needs a number}"; shift 2 ;;
     --loop) loop=1; shift ;;
     --transport) transport="${2:?}"; shift 2 ;;
@@ -57,6 +63,11 @@ while [ $# -gt 0 ]; do
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
+if [ -n "$joints" ]; then
+  [ -z "$trial" ] || die "--joints plays a joint trajectory instead of a trial: drop --trial"
+  for r in "${roles[@]}"; do [ "$r" != ik ] || die "--joints: the ik has nothing to solve (no markers)"; done
+  [ ${#roles[@]} -gt 0 ] || roles=(plant limiter replayer)
+fi
 [ ${#roles[@]} -gt 0 ] || roles=(plant limiter ik replayer)
 case "$transport" in shm|udp) ;; *) die "--transport must be shm or udp, got '$transport'" ;; esac
 [[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 232 ] || die "--domain must be 0-232, got '$domain'"
@@ -68,7 +79,8 @@ synthetic="$build/data/synthetic"
 for r in "${roles[@]}"; do
   [ -x "$build/bin/mimic-$r" ] || die "$build/bin/mimic-$r is missing: build first (tools/mimic build)"
 done
-for f in "$model" "$trial"; do
+if [ -n "$joints" ]; then inputs=("$joints"); else inputs=("$model" "$trial"); fi
+for f in "${inputs[@]}"; do
   [ -f "$f" ] || die "$f: no such file"
 done
 [ -n "$run_dir" ] || run_dir="$root/runs/$(date +%Y%m%d-%H%M%S)"
@@ -81,7 +93,11 @@ declare -A args
 args[plant]="--rt-priority 80"
 args[limiter]=""
 args[ik]="--model $model --rt-priority 60 --strobe-correction"
-args[replayer]="--trial $trial --model $model --noise-mm $noise --occlusion $occlusion --wait 10 --rt-priority 70"
+if [ -n "$joints" ]; then
+  args[replayer]="--joints $joints --wait 10 --rt-priority 70"
+else
+  args[replayer]="--trial $trial --model $model --noise-mm $noise --occlusion $occlusion --wait 10 --rt-priority 70"
+fi
 [ $loop -eq 1 ] && args[replayer]+=" --loop"
 [ -n "$seconds" ] && args[replayer]+=" --seconds $seconds"
 
@@ -129,7 +145,8 @@ order=()
 for r in plant limiter ik replayer; do
   for want in "${roles[@]}"; do [ "$want" = "$r" ] && order+=("$r"); done
 done
-echo "launch: $(printf '%s ' "${order[@]}")| model $model | trial $trial | $transport domain $domain | logs $run_dir"
+if [ -n "$joints" ]; then what="joints $joints"; else what="model $model | trial $trial"; fi
+echo "launch: $(printf '%s ' "${order[@]}")| $what | $transport domain $domain | logs $run_dir"
 # the limiter has no real-time option of its own: run it under SCHED_FIFO where that is allowed
 declare -A prefix=([plant]="" [limiter]="" [ik]="" [replayer]="")
 if [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null 2>&1; then prefix[limiter]="chrt -f 60"; fi

@@ -23,6 +23,7 @@
 #include "core/kinematics/kinematic_model.h"
 #include "core/synthetic/synthetic_performer.h"
 #include "sim/planning/collision_checker.h"
+#include "sim/planning/joint_clip.h"
 #include "nodes/clock.h"
 #include "nodes/endpoint.h"
 #include "nodes/participant.h"
@@ -133,7 +134,7 @@ TEST(Pipeline, FourProcessesOnTheBundledClip) {
   });
   Reader<PlantStateTopic> state_reader(participant, [&](const msg::PlantState& s, int64_t) {
     std::lock_guard<std::mutex> lock(mutex);
-    if (!s.holding() && s.source_seq() > 0) tracking.emplace_back(s.seq(), s.tracking_error_rms());
+    if (!s.holding() && !s.transition() && s.source_seq() > 0) tracking.emplace_back(s.seq(), s.tracking_error_rms());
   });
 
   const std::vector<std::string> dds{"--domain", std::to_string(kDomain), "--transport", "shm"};
@@ -238,6 +239,9 @@ TEST(Pipeline, StartsIntoRaisedArmsWithoutSelfContact) {
   std::vector<Eigen::VectorXd> plant_postures;
   uint64_t transition_commands = 0;
   bool transition_seen = false, tracking_after = false;
+  // the plant's own account: ticks in a transition, then tracking after it
+  uint64_t plant_transition_ticks = 0, plant_transitions = 0, transition_while_holding = 0;
+  uint64_t tracking_ticks_after_transition = 0;
   Reader<JointCommandTopic> commands(participant, [&](const msg::JointCommand& c, int64_t) {
     std::lock_guard<std::mutex> lock(mutex);
     if (c.status() == 2) {  // COMMAND_TRANSITION
@@ -252,6 +256,10 @@ TEST(Pipeline, StartsIntoRaisedArmsWithoutSelfContact) {
     Eigen::VectorXd q(db.num_joints());
     for (int j = 0; j < db.num_joints(); ++j) q[j] = s.position()[j];
     plant_postures.push_back(q);
+    plant_transition_ticks += s.transition();
+    transition_while_holding += s.transition() && s.holding();
+    plant_transitions = s.transitions();
+    if (!s.transition() && !s.holding() && s.transitions() > 0) ++tracking_ticks_after_transition;
   });
 
   const std::vector<std::string> dds{"--domain", std::to_string(kDomainRaised), "--transport", "shm"};
@@ -276,6 +284,12 @@ TEST(Pipeline, StartsIntoRaisedArmsWithoutSelfContact) {
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_GT(transition_commands, 10u) << "the limiter planned no transition; log:\n" << Read(nodes[1].log);
   EXPECT_TRUE(tracking_after);
+  // the plant state shows the transition while it is under way (71 commands at 95.8 Hz: 0.74 s,
+  // about 300 ticks), exactly one, and tracking after it
+  EXPECT_GT(plant_transition_ticks, 100u);
+  EXPECT_EQ(plant_transitions, 1u);
+  EXPECT_EQ(transition_while_holding, 0u);
+  EXPECT_GT(tracking_ticks_after_transition, 420u);
   // every plant posture seen, from zero through the transition to the raised arms, is free of
   // self-contact (the plant simulates without self-collisions, so this checks the plan it followed)
   CollisionChecker checker(db);
@@ -285,8 +299,148 @@ TEST(Pipeline, StartsIntoRaisedArmsWithoutSelfContact) {
   EXPECT_EQ(in_contact, 0u) << "of " << plant_postures.size() << " plant states";
   // and the robot did raise its arms
   EXPECT_GT(plant_postures.back()[db.JointIndex("l_shoulder_flex")], 100 * M_PI / 180);
-  std::printf("raised arms: %llu transition commands, %zu plant states, %zu in self-contact\n",
-              static_cast<unsigned long long>(transition_commands), plant_postures.size(), in_contact);
+  std::printf("raised arms: %llu transition commands, %zu plant states (%llu in a transition), %zu in self-contact\n",
+              static_cast<unsigned long long>(transition_commands), plant_postures.size(),
+              static_cast<unsigned long long>(plant_transition_ticks), in_contact);
+}
+
+// Issue 8, item 3: two clips joined by mimic-concat (with its planned transition between them) are
+// played to the robot by `mimic-replayer --joints`, through the limiter and the plant, no ik. The
+// limiter brings DB from zero to the first frame during the lead-in (the plant state shows it),
+// then every frame of the file reaches the plant and DB follows the file.
+TEST(Pipeline, PlaysAConcatenatedJointFileToThePlant) {
+  const KinematicModel db = KinematicModel::Db();
+  const std::string dir = ::testing::TempDir() + "/joint_playback";
+  ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
+  // the first 2 s of the T-pose truth and 3 s of the range of motion, as files of their own
+  auto cut = [&](const std::string& name, double seconds) {
+    JointClip c = ReadJointClipCsv(kData + name + "_truth.csv", db);
+    size_t n = 0;
+    while (n < c.time.size() && c.time[n] - c.time[0] <= seconds) ++n;
+    c.time.resize(n);
+    c.frame.resize(n);
+    c.r.resize(n);
+    c.d.resize(n);
+    c.theta.resize(n);
+    const std::string path = dir + "/" + name + ".csv";
+    WriteJointClipCsv(c, db, path);
+    return path;
+  };
+  const std::string a = cut("tpose", 2.0), b = cut("rom", 3.0), show = dir + "/show.csv";
+  Process concat = Start("concat", {a, b, "--out", show, "--seed", "1"});
+  ASSERT_TRUE(WaitExit(concat, 60.0));
+  ASSERT_TRUE(WIFEXITED(concat.status) && WEXITSTATUS(concat.status) == 0) << Read(concat.log);
+  const JointClip clip = ReadJointClipCsv(show, db);
+  ASSERT_GT(clip.duration(), 5.0) << "two clips and a transition";
+
+  constexpr int kDomainJoints = 123;
+  constexpr double kLeadIn = 2.0;
+  ParticipantOptions po;
+  po.domain = kDomainJoints;
+  po.name = "pipeline-test-joints";
+  Participant participant(po);
+  std::mutex mutex;
+  std::set<uint64_t> reached;  // pose seqs (= published poses) with a latency record
+  struct Seen {
+    uint64_t source_seq;
+    Eigen::VectorXd q;
+  };
+  std::vector<Seen> tracking;  // plant states while tracking
+  Eigen::VectorXd last_q;
+  Eigen::VectorXd last_command = Eigen::VectorXd::Zero(db.num_joints());
+  uint64_t transition_ticks = 0, transitions = 0, outside_limits = 0;
+  Reader<LatencyTopic> latency(participant, [&](const msg::LatencyRecord& r, int64_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    reached.insert(r.source_seq());
+  });
+  Reader<JointCommandTopic> commands(participant, [&](const msg::JointCommand& c, int64_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (int j = 0; j < db.num_joints(); ++j) last_command[j] = c.position()[j];
+    for (int j = 0; j < db.num_joints(); ++j) {
+      outside_limits += c.position()[j] < db.joint(j).lower - kLimitTolerance ||
+                        c.position()[j] > db.joint(j).upper + kLimitTolerance;
+    }
+  });
+  Reader<PlantStateTopic> states(participant, [&](const msg::PlantState& s, int64_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    Eigen::VectorXd q(db.num_joints());
+    for (int j = 0; j < db.num_joints(); ++j) q[j] = s.position()[j];
+    transition_ticks += s.transition();
+    transitions = s.transitions();
+    if (!s.transition() && !s.holding() && s.source_seq() > 0) tracking.push_back({s.source_seq(), q});
+    last_q = q;
+  });
+
+  const std::vector<std::string> dds{"--domain", std::to_string(kDomainJoints), "--transport", "shm"};
+  auto with = [&](std::vector<std::string> v) {
+    v.insert(v.end(), dds.begin(), dds.end());
+    return v;
+  };
+  std::vector<Process> nodes;
+  nodes.push_back(Start("plant", with({"--status-period", "2"})));
+  nodes.push_back(Start("limiter", with({"--status-period", "2"})));
+  Process replayer = Start("replayer", with({"--joints", show, "--lead-in", std::to_string(kLeadIn), "--wait", "20",
+                                             "--status-period", "2"}));
+  const bool replay_ended = WaitExit(replayer, clip.duration() + kLeadIn + 40.0);
+  SleepUntilNs(MonotonicNs() + 700'000'000);  // the last commands reach the plant, DB settles
+  StopNodes(nodes);
+  if (!replay_ended) {
+    kill(replayer.pid, SIGKILL);
+    WaitExit(replayer, 5.0);
+  }
+  ASSERT_TRUE(replay_ended) << Read(replayer.log);
+  nodes.push_back(replayer);
+  for (const Process& p : nodes) {
+    EXPECT_TRUE(WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0) << p.name << "; log:\n" << Read(p.log);
+  }
+
+  std::lock_guard<std::mutex> lock(mutex);
+  // the start-up transition (zero -> the T-pose's first frame) shows in the plant state, and it is
+  // the only one: the transition mimic-concat planned between the clips is inside DB's limits
+  EXPECT_GT(transition_ticks, 20u);
+  EXPECT_EQ(transitions, 1u) << Read(nodes[1].log);
+  EXPECT_EQ(outside_limits, 0u);
+  // every frame of the file (after the lead-in) reached the plant
+  const auto lead = static_cast<uint64_t>(std::llround(kLeadIn * clip.rate_hz()));
+  const auto frames = static_cast<uint64_t>(clip.num_frames());
+  size_t file_frames_reached = 0;
+  for (uint64_t k : reached) file_frames_reached += k >= lead && k < lead + frames;
+  EXPECT_GE(file_frames_reached, kReachedFraction * static_cast<double>(frames)) << "of " << frames;
+  // DB followed the file: the plant posture against the frame it was applying
+  ASSERT_GT(tracking.size(), 420u * 4);
+  double sum = 0.0;
+  size_t n = 0;
+  for (const Seen& t : tracking) {
+    if (t.source_seq < lead) continue;
+    const Eigen::VectorXd& want = clip.theta[std::min<size_t>(t.source_seq - lead, clip.theta.size() - 1)];
+    for (int j = 0; j < db.num_joints(); ++j) {
+      if (!db.joint(j).mocap) continue;  // wrists and eyes: the limiter's rule (held at 0)
+      sum += (t.q[j] - want[j]) * (t.q[j] - want[j]);
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 0u);
+  const double rms = std::sqrt(sum / static_cast<double>(n));
+  EXPECT_LT(rms, kTrackingRmsLimit);
+  // and comes to rest where the limiter's last command holds it, near the file's last frame (the
+  // file may end in mid-motion faster than DB may stop: the rate limits leave DB short of it)
+  double worst_end = 0.0, worst_hold = 0.0;
+  std::string worst_end_joint;
+  for (int j = 0; j < db.num_joints(); ++j) {
+    if (!db.joint(j).mocap) continue;
+    worst_hold = std::max(worst_hold, std::abs(last_q[j] - last_command[j]));
+    if (std::abs(last_q[j] - clip.theta.back()[j]) > worst_end) {
+      worst_end = std::abs(last_q[j] - clip.theta.back()[j]);
+      worst_end_joint = db.joint(j).name;
+    }
+  }
+  EXPECT_LT(worst_hold, 0.2 * M_PI / 180.0);
+  EXPECT_LT(worst_end, 10.0 * M_PI / 180.0) << worst_end_joint;
+  std::printf("joint playback: %llu file frames, %zu reached the plant, %llu transition ticks, RMS %.3f deg to "
+              "the file; at rest %.3f deg from the last command, %.3f deg from the last frame (%s)\n",
+              static_cast<unsigned long long>(frames), file_frames_reached,
+              static_cast<unsigned long long>(transition_ticks), rms * 180.0 / M_PI, worst_hold * 180.0 / M_PI,
+              worst_end * 180.0 / M_PI, worst_end_joint.c_str());
 }
 
 }  // namespace

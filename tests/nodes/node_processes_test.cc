@@ -102,6 +102,12 @@ TEST(NodeProcesses, BadFlagsExitTwoNamingTheFlag) {
   r = RunToEnd({kBin + "mimic-limiter", "--no-such-flag"});
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("--no-such-flag: unknown flag"), std::string::npos) << r.output;
+  r = RunToEnd({kBin + "mimic-replayer", "--joints", "/nonexistent/show.csv", "--trial", "x.c3d"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--joints"), std::string::npos) << r.output;
+  r = RunToEnd({kBin + "mimic-replayer", "--joints", "/nonexistent/show.csv", "--domain", "63"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("/nonexistent/show.csv"), std::string::npos) << r.output;
   r = RunToEnd({kBin + "mimic-plant", "--qos", "/nonexistent/qos.xml", "--domain", "60"});
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("/nonexistent/qos.xml"), std::string::npos) << r.output;
