@@ -249,6 +249,18 @@ TEST_F(DashboardModelTest, TransitionCommandsShowTheTransitionAndAddNoLatency) {
   bool shown = false;
   for (const auto& l : RenderScreen(v, RenderOptions{})) shown = shown || l.find("limiter  TRANSITION") != std::string::npos;
   EXPECT_TRUE(shown);
+  // the plant's own flag: the robot is in the transition
+  msg::PlantState s;
+  s.transition(true);
+  s.transitions(3);
+  model.OnPlantState(s, kStart + 20 * kMs);
+  const DashboardView w = model.Snapshot(kStart + kS);
+  EXPECT_TRUE(w.plant.transition);
+  bool plant_shown = false;
+  for (const auto& l : RenderScreen(w, RenderOptions{})) {
+    plant_shown = plant_shown || l.find("plant    TRANSITION | transitions 3") != std::string::npos;
+  }
+  EXPECT_TRUE(plant_shown);
 }
 
 TEST_F(DashboardModelTest, ScreenHasNoEmptyFieldOnceEverythingArrivedAndFitsTheTerminal) {
