@@ -4,6 +4,7 @@
 
 #include "core/kinematics/kinematic_model.h"
 #include "nodes/plant_node.h"
+#include "nodes/realtime.h"
 #include "nodes/stop_signal.h"
 
 int main(int argc, char** argv) {
@@ -23,11 +24,20 @@ int main(int argc, char** argv) {
                10.0);
   flags.Int("rt-priority", &config.rt_priority, "SCHED_FIFO priority of the PD loop, 0 for the normal scheduler", 0,
             99);
+  int dds_rt_priority = 0;
+  flags.Int("dds-rt-priority", &dds_rt_priority,
+            "SCHED_FIFO priority of the DDS threads (the command receive stamps plant_receive_ns) and the "
+            "publishing thread, below the PD loop's; 0 for the normal scheduler",
+            0, 99);
   if (!ParseNodeFlags(flags, argc, argv, name)) return 0;
 
   InstallStopHandler();
   try {
     const KinematicModel db = KinematicModel::Db();
+    // before the participant: its receive threads inherit the policy
+    if (const std::string rt = EnterRealtime(dds_rt_priority); !rt.empty()) {
+      std::fprintf(stderr, "%s: the DDS threads run at normal priority (%s)\n", name.c_str(), rt.c_str());
+    }
     PlantNode node(db, config);
     std::printf("%s: domain %d, transport %s, PD 420 Hz, %d substeps, self-collisions %s, state every %d ticks\n",
                 name.c_str(), config.node.dds.domain, config.node.dds.transport.c_str(), config.plant.pd.substeps,
