@@ -19,9 +19,9 @@ TargetInterpolator::TargetInterpolator(std::vector<double> lower, std::vector<do
     throw std::invalid_argument("TargetInterpolator: limits of different sizes or a bad tick period");
   }
   if (config_.capacity < 2 || !(config_.margin >= 0.0) || !(config_.adapt_time > 0.0) ||
-      !(config_.max_rate_change >= 0.0 && config_.max_rate_change < 1.0)) {
+      !(config_.max_rate_change >= 0.0 && config_.max_rate_change < 1.0) || !(config_.resync > 0.0)) {
     throw std::invalid_argument("TargetInterpolatorConfig: capacity >= 2, margin >= 0, adapt_time > 0, "
-                                "0 <= max_rate_change < 1");
+                                "0 <= max_rate_change < 1, resync > 0");
   }
   const size_t n = lower_.size();
   tau_.assign(static_cast<size_t>(config_.capacity), 0.0);
@@ -42,6 +42,10 @@ void TargetInterpolator::Reset(std::span<const double> q) {
   rate_ = 1.0;
   lag_estimate_ = 0.0;
   stalled_ = true;
+  arrived_ = run_start_ = false;
+  arrived_motion_ = 0.0;
+  ticks_since_arrival_ = 0;
+  motion_per_arrival_ = time_per_arrival_ = 0.0;
 }
 
 double TargetInterpolator::lag() const {
@@ -64,9 +68,12 @@ int64_t TargetInterpolator::AddTarget(std::span<const double> target, double per
     play_ = std::max(play_, tau_[static_cast<size_t>(Slot(0))]);
   }
   const int prev = Slot(count_ - 1), slot = Slot(count_);
+  arrived_motion_ += period;
   // the first vertex of a run lies a full target lag ahead: the play-head starts with its lag
-  const bool first = count_ == 1;
-  if (first) period = std::max(period, target_lag());
+  if (count_ == 1) {
+    run_start_ = true;
+    period = std::max(period, target_lag());
+  }
   const double* prev_q = Q(prev);
   double* q = Q(slot);
   int n_clamped = 0;
@@ -78,13 +85,41 @@ int64_t TargetInterpolator::AddTarget(std::span<const double> target, double per
   tau_[static_cast<size_t>(slot)] = tau_[static_cast<size_t>(prev)] + period;
   id_[static_cast<size_t>(slot)] = next_id_;
   ++count_;
-  // the lag right after an arrival, smoothed over arrivals (each is late by up to a tick, as they
-  // are seen at tick boundaries), sets the play rate until the next arrival
-  lag_estimate_ = first ? lag() : lag_estimate_ + 0.1 * (lag() - lag_estimate_);
-  rate_ = std::clamp(1.0 + (lag_estimate_ - target_lag()) / config_.adapt_time, 1.0 - config_.max_rate_change,
-                     1.0 + config_.max_rate_change);
+  arrived_ = true;
   if (clamped) *clamped = n_clamped;
   return next_id_++;
+}
+
+void TargetInterpolator::Resynchronise() {
+  // a backlog (a late burst, a run restarted on a late command, commands that bring motion time
+  // faster than real time) would apply the newest command, due when the play-head passes the vertex
+  // before it, more than `resync` after the margin: the play-head skips ahead to that margin, and
+  // the reference heads from where it is, in a straight line, for the vertex now ahead of it
+  const double before_newest = tau_[static_cast<size_t>(Slot(count_ - 2))];
+  if (before_newest - play_ > config_.margin + config_.resync) {
+    const double to = before_newest - config_.margin;
+    while (count_ >= 2 && tau_[static_cast<size_t>(Slot(1))] <= to) {
+      head_ = Slot(1);
+      --count_;
+    }
+    tau_[static_cast<size_t>(Slot(0))] = play_ = to;
+    std::copy(ref_.begin(), ref_.end(), Q(Slot(0)));
+    ++resyncs_;
+  }
+  // the lag after the arrivals of a tick (each is seen up to a tick late), smoothed over such ticks,
+  // sets the play rate until the next arrival
+  lag_estimate_ = run_start_ ? lag() : lag_estimate_ + 0.1 * (lag() - lag_estimate_);
+  // the rate at which the commands bring motion time, measured within runs
+  if (!run_start_) {
+    motion_per_arrival_ += 0.01 * (arrived_motion_ - motion_per_arrival_);
+    time_per_arrival_ += 0.01 * (static_cast<double>(ticks_since_arrival_) * tick_period_ - time_per_arrival_);
+  }
+  arrived_motion_ = 0.0;
+  ticks_since_arrival_ = 0;
+  run_start_ = false;
+  const double feed = time_per_arrival_ > 0.0 ? motion_per_arrival_ / time_per_arrival_ : 1.0;
+  rate_ = std::clamp(feed + (lag_estimate_ - target_lag()) / config_.adapt_time, 1.0 - config_.max_rate_change,
+                     1.0 + config_.max_rate_change);
 }
 
 void TargetInterpolator::Advance(int64_t ticks) {
@@ -93,8 +128,12 @@ void TargetInterpolator::Advance(int64_t ticks) {
     // no segment to play: hold
     std::fill(ref_vel_.begin(), ref_vel_.end(), 0.0);
     stalled_ = true;
+    arrived_ = false;
     return;
   }
+  if (arrived_) Resynchronise();
+  arrived_ = false;
+  ticks_since_arrival_ += ticks;
   const double rate = rate_;
   for (int64_t t = 0; t < ticks && count_ >= 2; ++t) {
     // no faster than DB's velocity limits on the current segment

@@ -11,14 +11,25 @@
 /// polyline at the play-head: the motion keeps its timing exactly, its velocity changes only where
 /// the limiter changed it, and the 120 Hz -> 420 Hz resampling adds no ripple.
 ///
-/// Right after each arrival the play-head trails the newest vertex by one command period plus a
-/// margin (1.5 ticks by default), so that a command seen up to a tick late (arrivals are seen at tick
-/// boundaries) is still in time, and a command is applied about that margin after it arrives. It
-/// keeps that lag by playing up to 10 % faster or slower (the lag smoothed over arrivals, adapting
-/// over 0.25 s), and never faster than DB's velocity limits allow on the current segment. If no
-/// command comes, the play-head stops at the newest
-/// vertex: the reference holds the last target (the plant holds its posture); the next command
-/// continues from there. Time is counted in ticks; nothing allocates after construction.
+/// Right after the arrivals of a tick the play-head trails the newest vertex by the mean command
+/// period plus a margin (1.5 ticks by default), so that a command seen up to a tick late (arrivals are seen
+/// at tick boundaries) is still in time, and a command is applied about that margin after it
+/// arrives. It keeps that lag by playing at the rate at which the commands bring motion time
+/// (measured within runs, over about 100 arrivals) corrected by the lag error (the lag smoothed over
+/// arrivals, brought back over 0.25 s), at 1 -+ 10 % at most, and never faster than DB's velocity
+/// limits allow on the current segment. A backlog that would apply the newest command more than
+/// `resync` (2 ticks by default) after the margin (a late burst of commands, a run restarted on a
+/// late command, commands that bring motion time faster than real time) is not played out late: at
+/// that tick the play-head skips ahead to the margin before the vertex preceding the newest, the
+/// vertices it passes over count as applied, and the reference heads from where it is in a straight
+/// line for the vertex now ahead (within the velocity limits: no jump). So, unless the velocity
+/// limits hold the play-head back, every command is applied within about margin + resync of its
+/// arrival, however the arrivals bunch, and the lag stays under the newest command's period (at
+/// the start of a run: the target lag) + margin + resync.
+///
+/// If no command comes, the play-head stops at the newest vertex: the reference holds the last
+/// target (the plant holds its posture); the next command continues from there. Time is counted in
+/// ticks; nothing allocates after construction.
 
 #include <cstdint>
 #include <span>
@@ -30,6 +41,8 @@ struct TargetInterpolatorConfig {
   double margin = 1.5 / 420.0;  ///< s the play-head keeps behind the newest vertex beyond a period
   double adapt_time = 0.25;     ///< s over which the lag is brought back to its target
   double max_rate_change = 0.1; ///< the play-head runs at 1 -+ this at most
+  double resync = 2.0 / 420.0;  ///< s a command may be applied later than the margin before the
+                                ///< play-head skips ahead (> 0; arrivals bunch by about a tick anyway)
   int capacity = 32;            ///< vertices kept; older ones are passed over (play-head jumps)
 };
 
@@ -48,7 +61,8 @@ class TargetInterpolator {
   /// previous one. Returns the vertex id (1, 2, ...) and, in `clamped`, how many joints were outside
   /// the limits. A non-finite angle keeps the previous target of that joint (and counts as clamped).
   int64_t AddTarget(std::span<const double> target, double period, int* clamped = nullptr);
-  /// Moves on by `ticks` ticks (>= 1); reference() is then the reference of the current tick.
+  /// Moves on by `ticks` ticks (>= 1); reference() is then the reference of the current tick. The
+  /// commands added since the last call count as arrived at its first tick.
   void Advance(int64_t ticks = 1);
 
   /// The reference, rad (inside the position limits).
@@ -65,13 +79,17 @@ class TargetInterpolator {
   bool stalled() const { return stalled_; }
   /// Motion time from the play-head to the newest vertex, s.
   double lag() const;
-  /// The lag the play-head keeps right after an arrival, s: the mean command period + the margin.
+  /// The lag the play-head keeps right after the arrivals of a tick, s: the mean command period + the
+  /// margin.
   double target_lag() const { return mean_period_ + config_.margin; }
+  /// How often the play-head skipped ahead to the target lag since construction.
+  int64_t resyncs() const { return resyncs_; }
 
  private:
   int Slot(int i) const { return (head_ + i) % config_.capacity; }  // i-th oldest vertex
   double* Q(int slot) { return &q_[static_cast<size_t>(slot) * lower_.size()]; }
   const double* Q(int slot) const { return &q_[static_cast<size_t>(slot) * lower_.size()]; }
+  void Resynchronise();
   void Evaluate(double rate);
 
   std::vector<double> lower_, upper_, vmax_;
@@ -90,6 +108,12 @@ class TargetInterpolator {
   int64_t applied_through_ = 0;
   int64_t current_vertex_ = 0;
   bool stalled_ = true;
+  bool arrived_ = false;    // commands came since the last Advance
+  bool run_start_ = false;  // and the first of them started a run
+  int64_t resyncs_ = 0;
+  double arrived_motion_ = 0.0;     // motion time the commands since the last Advance brought, s
+  int64_t ticks_since_arrival_ = 0;
+  double motion_per_arrival_ = 0.0, time_per_arrival_ = 0.0;  // smoothed over the arrivals of a run
 };
 
 }  // namespace mimic

@@ -1,8 +1,11 @@
 // The playout of joint commands into 420 Hz references: exact timing, no ripple, a lag that stays
-// put under arrival jitter, holding when commands stop, limits enforced.
+// put under arrival jitter, late bursts, held streams and command periods that differ from the
+// arrival rate, holding when commands stop, limits enforced.
 #include "sim/plant/target_interpolator.h"
 
+#include <algorithm>
 #include <cmath>
+#include <deque>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -159,6 +162,194 @@ TEST(TargetInterpolator, VerticesPassedWithinOneTickAreReported) {
   }
   EXPECT_EQ(applied, 5);
   EXPECT_TRUE(passed_over);  // some tick applied two vertices at once: the older was never the target
+}
+
+// The capture rate of the bundled clip (46 markers on a Certus) and its frame period.
+constexpr double kCaptureRate = 95.8;
+constexpr double kFrame = 1.0 / kCaptureRate;
+
+// A command as the plant sees it: when it arrives (s, seen at the next tick boundary), its period
+// and its target.
+struct Arrival {
+  double time;
+  double period;
+  double q;
+};
+
+// The playout of a command stream, tick by tick, as the plant runs it: the commands that arrived
+// since the last tick are added, then the tick advances. Statistics are taken after `settle` s.
+struct Stream {
+  int64_t ticks = 0;
+  double max_lag = 0.0;        // s, after a tick's advance
+  double max_excess = 0.0;     // of that lag over the newest period (or the target lag), s
+  double lag_sum = 0.0;        // of the lag after the ticks with arrivals, s
+  int64_t arrival_ticks = 0;   // ticks with arrivals
+  int64_t max_apply_ticks = 0; // receive -> first tick that applied it, ticks (1: the next tick)
+  double apply_ticks_sum = 0.0;
+  int64_t applied = 0;
+  double max_step = 0.0;       // largest reference change in one tick, rad
+  int64_t resyncs = 0;
+  double mean_lag() const { return arrival_ticks ? lag_sum / static_cast<double>(arrival_ticks) : 0.0; }
+  double mean_apply_ticks() const { return applied ? apply_ticks_sum / static_cast<double>(applied) : 0.0; }
+};
+Stream Play(TargetInterpolator& ip, std::vector<Arrival> arrivals, double settle = 2.0) {
+  std::stable_sort(arrivals.begin(), arrivals.end(), [](const Arrival& a, const Arrival& b) { return a.time < b.time; });
+  Stream s;
+  std::deque<std::pair<int64_t, int64_t>> pending;  // (vertex, tick it arrived at)
+  size_t next = 0;
+  double prev = ip.reference()[0], newest_period = 0.0;
+  const int64_t end = static_cast<int64_t>(arrivals.back().time / kTick) + 1;
+  for (int64_t n = 0; n <= end; ++n) {
+    const bool counted = n * kTick >= settle;
+    bool arrived = false;
+    while (next < arrivals.size() && arrivals[next].time <= n * kTick) {
+      pending.emplace_back(ip.AddTarget(std::vector<double>{arrivals[next].q}, arrivals[next].period), n);
+      newest_period = arrivals[next].period;
+      arrived = true;
+      ++next;
+    }
+    ip.Advance();
+    while (!pending.empty() && pending.front().first <= ip.applied_through()) {
+      const int64_t wait = n - pending.front().second + 1;
+      if (counted) {
+        s.max_apply_ticks = std::max(s.max_apply_ticks, wait);
+        s.apply_ticks_sum += static_cast<double>(wait);
+        ++s.applied;
+      }
+      pending.pop_front();
+    }
+    if (counted) {
+      ++s.ticks;
+      s.max_lag = std::max(s.max_lag, ip.lag());
+      s.max_excess = std::max(s.max_excess, ip.lag() - std::max(newest_period, ip.target_lag()));
+      s.max_step = std::max(s.max_step, std::abs(ip.reference()[0] - prev));
+      if (arrived) {
+        s.lag_sum += ip.lag() + kTick;  // as right after the arrivals, before the tick played
+        ++s.arrival_ticks;
+      }
+    }
+    prev = ip.reference()[0];
+  }
+  s.resyncs = ip.resyncs();
+  return s;
+}
+
+// A ramp at `v` rad/s captured at 95.8 Hz for `seconds`; `delay(k)` is how late command k arrives
+// after its capture instant, `period_scale` scales the period it carries.
+template <typename Delay>
+std::vector<Arrival> Ramp(double v, double seconds, Delay delay, double period_scale = 1.0) {
+  std::vector<Arrival> a;
+  for (int k = 1; k * kFrame < seconds; ++k) a.push_back({k * kFrame + delay(k), kFrame * period_scale, v * k * kFrame});
+  return a;
+}
+
+// How long a command may wait to be applied: the margin plus the resync threshold (1.5 + 2 ticks)
+// at the slowest play rate (0.9), in whole ticks, counting the tick at which it is seen; and how
+// far the lag may exceed the newest period (or the target lag): the margin plus the threshold.
+constexpr int64_t kMaxApplyTicks = 4;
+constexpr double kMaxExcess = (1.5 + 2.0) * kTick + 1e-9;
+
+TEST(TargetInterpolator, LateBurstsDoNotPileUpTheLag) {
+  // every second the transport holds the commands for 30 ms and then delivers them together, on top
+  // of 0-1 ms of jitter: the play-head stops for want of commands, then the burst comes
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(0.0, 1e-3);
+  auto delay = [&](int k) {
+    const double t = k * kFrame, into_second = std::fmod(t, 1.0);
+    return 0.5e-3 + jitter(rng) + (into_second < 0.03 ? 0.03 - into_second : 0.0);
+  };
+  TargetInterpolator ip = MakeOneJoint();
+  const Stream s = Play(ip, Ramp(1.0, 20.0, delay));
+  EXPECT_LE(s.max_excess, kMaxExcess);
+  EXPECT_LE(s.max_apply_ticks, kMaxApplyTicks);
+  EXPECT_LT(s.mean_apply_ticks(), 2.5);  // about the margin, between the bursts
+  EXPECT_GT(s.resyncs, 0);               // the bursts were caught up, not played out late
+  EXPECT_LE(s.max_step, 10.0 * kTick * (1 + 1e-9));  // and no jump: within the velocity limit
+  RecordProperty("max_apply_ticks", std::to_string(s.max_apply_ticks));
+}
+
+TEST(TargetInterpolator, ARunRestartedOnALateCommandDoesNotShiftTheTimeline) {
+  // like an ik node that sometimes solves for long and skips the frames that came meanwhile: each
+  // command carries the capture spacing of the frames solved, and arrives when its solve ended
+  std::mt19937 rng(7);
+  std::exponential_distribution<double> solve(1.0 / 2e-3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Arrival> a;
+  double busy_until = 0.0, last_capture = 0.0;
+  for (int k = 1; k * kFrame < 20.0; ++k) {
+    const double capture = k * kFrame;
+    if (capture < busy_until) continue;  // arrived during a solve: the newest frame wins
+    const double took = 1e-3 + solve(rng) + (u(rng) < 0.02 ? 0.02 : 0.0);
+    busy_until = capture + took;
+    a.push_back({capture + took, last_capture > 0.0 ? capture - last_capture : kFrame, capture});
+    last_capture = capture;
+  }
+  TargetInterpolator ip = MakeOneJoint();
+  const Stream s = Play(ip, a);
+  EXPECT_LE(s.max_excess, kMaxExcess);
+  EXPECT_LE(s.max_apply_ticks, kMaxApplyTicks);
+  EXPECT_LT(s.mean_apply_ticks(), 2.5);
+  RecordProperty("max_lag_ms", std::to_string(s.max_lag * 1e3));
+  RecordProperty("max_apply_ticks", std::to_string(s.max_apply_ticks));
+}
+
+TEST(TargetInterpolator, CommandPeriodsLongerOrShorterThanTheArrivalSpacingKeepTheLagBounded) {
+  // periods 20 % longer than the spacing of the arrivals (more motion time than real time comes),
+  // 5 % longer (within the rate range: played faster, no resync needed), and 20 % shorter
+  for (const double scale : {1.2, 1.05, 0.8}) {
+    SCOPED_TRACE(scale);
+    TargetInterpolator ip = MakeOneJoint();
+    const Stream s = Play(ip, Ramp(1.0, 20.0, [](int) { return 0.5e-3; }, scale));
+    EXPECT_LE(s.max_excess, kMaxExcess);
+    EXPECT_LE(s.max_apply_ticks, kMaxApplyTicks);
+    EXPECT_LT(s.mean_apply_ticks(), 2.5);
+    if (scale == 1.05) {
+      EXPECT_EQ(s.resyncs, 0);  // the play rate follows the stream's own rate
+      EXPECT_NEAR(s.mean_lag(), ip.target_lag(), 0.5 * kTick);
+    }
+  }
+}
+
+TEST(TargetInterpolator, AHeldStreamAndItsEndKeepTheLagBounded) {
+  // tracking at 95.8 Hz, then 2 s of held commands (20 ms periods, sent every 20-30 ms by the
+  // limiter's 10 ms loop), then tracking again with a burst of the first three commands
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> late_wakeup(0, 1);
+  std::vector<Arrival> a = Ramp(1.0, 4.0, [](int) { return 0.5e-3; });
+  double t = a.back().time, q = a.back().q;
+  while (t < 6.0) {
+    t += 0.02 + 0.01 * late_wakeup(rng);
+    a.push_back({t, 0.02, q});
+  }
+  for (int k = 1; k * kFrame < 4.0; ++k) {
+    const double capture = t + k * kFrame;
+    a.push_back({k <= 3 ? t + 3 * kFrame + 0.5e-3 : capture + 0.5e-3, kFrame, q + (k * kFrame)});
+  }
+  TargetInterpolator ip = MakeOneJoint();
+  const Stream s = Play(ip, a);
+  EXPECT_LE(s.max_excess, kMaxExcess);
+  EXPECT_LE(s.max_apply_ticks, kMaxApplyTicks);
+  EXPECT_LE(s.max_step, 10.0 * kTick * (1 + 1e-9));
+}
+
+TEST(TargetInterpolator, AtTheVelocityLimitTheLagStaysBoundedAndTheLimitHolds) {
+  // a stream at DB's velocity limit with late bursts: the play-head cannot play faster to catch up,
+  // so it skips ahead and the reference chases at the limit
+  const double vmax = 1.0;
+  auto delay = [](int k) {
+    const double into_second = std::fmod(k * kFrame, 1.0);
+    return 0.5e-3 + (into_second < 0.03 ? 0.03 - into_second : 0.0);
+  };
+  TargetInterpolator ip = MakeOneJoint(vmax);
+  const Stream s = Play(ip, Ramp(vmax, 20.0, delay));
+  EXPECT_LE(s.max_excess, kMaxExcess);
+  EXPECT_LE(s.max_step, vmax * kTick * (1 + 1e-9));
+}
+
+TEST(TargetInterpolator, ResyncMustBePositive) {
+  TargetInterpolatorConfig config;
+  config.resync = 0.0;
+  EXPECT_THROW(TargetInterpolator({-1.0}, {1.0}, {1.0}, kTick, config), std::invalid_argument);
 }
 
 }  // namespace
