@@ -6,12 +6,16 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 
 namespace mimic::nodes {
 
 std::string EnterRealtime(int priority) {
   if (priority <= 0) return "";
   if (priority > 99) return "real-time priority " + std::to_string(priority) + " is above 99";
+  // timers of this thread fire at their expiry, not up to 50 us later (the normal scheduler's
+  // default slack; SCHED_FIFO threads have none): this holds even if SCHED_FIFO is refused
+  if (prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) != 0) return std::string("PR_SET_TIMERSLACK: ") + std::strerror(errno);
   sched_param param{};
   param.sched_priority = priority;
   if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); rc != 0) {

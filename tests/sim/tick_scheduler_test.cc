@@ -115,5 +115,28 @@ TEST(TickScheduler, RealClockSleepsToAbsoluteDeadlines) {
   }
 }
 
+TEST(MonotonicTickClock, NeverReturnsBeforeTheDeadlineWhateverTheSpinMargin) {
+  // sleeping only, the default margin, a margin longer than the wait (spins only), and a negative
+  // margin (taken as 0)
+  for (const int64_t spin_ns : {int64_t{0}, MonotonicTickClock::kDefaultSpinNs, int64_t{5'000'000}, int64_t{-1}}) {
+    SCOPED_TRACE(spin_ns);
+    MonotonicTickClock clock(spin_ns);
+    EXPECT_GE(clock.spin_ns(), 0);
+    for (const int64_t wait_ns : {int64_t{-1'000'000}, int64_t{0}, int64_t{50'000}, int64_t{1'000'000}}) {
+      const int64_t deadline_ns = clock.NowNs() + wait_ns;
+      clock.SleepUntilNs(deadline_ns);
+      EXPECT_GE(clock.NowNs(), deadline_ns);
+    }
+  }
+}
+
+TEST(MonotonicTickClock, TheDefaultMarginIsBelowAPdPeriod) {
+  // the margin spins a part of each 2.38 ms period, never all of it
+  MonotonicTickClock clock;
+  EXPECT_EQ(clock.spin_ns(), MonotonicTickClock::kDefaultSpinNs);
+  TickScheduler s(clock, kRate);
+  EXPECT_LT(clock.spin_ns(), s.DeadlineNs(1) - s.DeadlineNs(0));
+}
+
 }  // namespace
 }  // namespace mimic
