@@ -24,12 +24,18 @@ int main(int argc, char** argv) {
                10.0);
   flags.Int("rt-priority", &config.rt_priority, "SCHED_FIFO priority of the PD loop, 0 for the normal scheduler", 0,
             99);
+  double spin_us = static_cast<double>(config.spin_ns) * 1e-3;
+  flags.Double("pd-spin-us", &spin_us,
+               "us before each PD deadline the loop polls the clock instead of sleeping (hides timer wake-up "
+               "latency; costs that CPU time per tick); 0: sleep only",
+               0, 2000);
   int dds_rt_priority = 0;
   flags.Int("dds-rt-priority", &dds_rt_priority,
             "SCHED_FIFO priority of the DDS threads (the command receive stamps plant_receive_ns) and the "
             "publishing thread, below the PD loop's; 0 for the normal scheduler",
             0, 99);
   if (!ParseNodeFlags(flags, argc, argv, name)) return 0;
+  config.spin_ns = static_cast<int64_t>(spin_us * 1e3);
 
   InstallStopHandler();
   try {

@@ -12,6 +12,9 @@ void PlantNodeConfig::Validate(int num_joints) const {
   if (state_every < 1 || state_every > 420) {
     throw std::invalid_argument("PlantNodeConfig.state_every: expected 1-420, got " + std::to_string(state_every));
   }
+  if (spin_ns < 0 || spin_ns > 2'000'000) {
+    throw std::invalid_argument("PlantNodeConfig.spin_ns: expected 0-2000000 ns, got " + std::to_string(spin_ns));
+  }
   if (rt_priority < 0 || rt_priority > 99) {
     throw std::invalid_argument("PlantNodeConfig.rt_priority: expected 0-99, got " + std::to_string(rt_priority));
   }
@@ -21,6 +24,7 @@ PlantNode::PlantNode(const KinematicModel& db, const PlantNodeConfig& config)
     : db_(db),
       config_(config),
       controller_(db, config.plant),
+      clock_(config.spin_ns),
       scheduler_(clock_, kPlantRateHz),
       participant_(config.node.dds),
       command_reader_(participant_,

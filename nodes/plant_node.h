@@ -42,6 +42,9 @@ struct PlantNodeConfig {
   NodeOptions node;          ///< DDS, status, duration
   PlantConfig plant;         ///< PD law, physics, playout, hold timeout
   int state_every = 1;       ///< publish the state every N ticks (1: 420 Hz)
+  /// ns before each tick's deadline the PD loop stops sleeping and polls the clock (MonotonicTickClock):
+  /// it hides the host's timer wake-up latency up to this much, at the cost of that CPU time per tick
+  int64_t spin_ns = MonotonicTickClock::kDefaultSpinNs;
   int rt_priority = 30;      ///< SCHED_FIFO priority of the PD loop, 1-99, with memory locked
                              ///< (EnterRealtime; if not permitted, a warning and the normal
                              ///< scheduler); 0 keeps the normal scheduler

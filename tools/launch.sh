@@ -89,8 +89,8 @@ mkdir -p "$run_dir" || die "cannot create $run_dir"
 common=(--transport "$transport" --domain "$domain")
 declare -A args
 # real-time priorities (SCHED_FIFO; needs root, else the nodes say so and run normally): the PD loop
-# highest, then the replayer's clock, then ik and limiter
-args[plant]="--rt-priority 80"
+# highest and its command receipt just below it, then the replayer's clock, then ik and limiter
+args[plant]="--rt-priority 80 --dds-rt-priority 75"
 args[limiter]=""
 args[ik]="--model $model --rt-priority 60 --strobe-correction"
 if [ -n "$joints" ]; then

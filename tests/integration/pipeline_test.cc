@@ -186,7 +186,12 @@ TEST(Pipeline, FourProcessesOnTheBundledClip) {
   }
   RecordProperty("frames_published", std::to_string(published));
   RecordProperty("frames_reached_plant", std::to_string(reached.size()));
-  EXPECT_GE(reached.size(), kReachedFraction * published) << records.size() << " records";
+  std::string missing;  // the first frames that did not reach the plant, for the message
+  for (uint64_t k = 0, shown = 0; k < published && shown < 20; ++k) {
+    if (!reached.count(k)) missing += (shown++ ? ", " : "") + std::to_string(k);
+  }
+  EXPECT_GE(reached.size(), kReachedFraction * published)
+      << records.size() << " records; first frames missing: " << missing << "; limiter log:\n" << Read(nodes[1].log);
   EXPECT_GE(complete.size(), kReachedFraction * published) << "records with all stamps in order";
 
   // no command outside DB's limits
