@@ -29,6 +29,12 @@ int main(int argc, char** argv) {
                "us before each PD deadline the loop polls the clock instead of sleeping (hides timer wake-up "
                "latency; costs that CPU time per tick); 0: sleep only",
                0, 2000);
+  int cpu_latency_us = 0;
+  flags.Int("cpu-latency-us", &cpu_latency_us,
+            "while running, ask the kernel (/dev/cpu_dma_latency) to keep CPUs out of idle states slower than "
+            "this to leave: 0 makes idle CPUs poll instead of halting, which on a virtual machine removes the "
+            "hypervisor's wake-up delay from every hand-over of the pipeline (idle CPUs then spin); -1: no request",
+            -1, 100000);
   int dds_rt_priority = 0;
   flags.Int("dds-rt-priority", &dds_rt_priority,
             "SCHED_FIFO priority of the DDS threads (the command receive stamps plant_receive_ns) and the "
@@ -40,14 +46,20 @@ int main(int argc, char** argv) {
   InstallStopHandler();
   try {
     const KinematicModel db = KinematicModel::Db();
+    const CpuLatencyRequest cpu_latency(cpu_latency_us);
+    if (!cpu_latency.error().empty()) {
+      std::fprintf(stderr, "%s: no CPU wake-up latency request (%s)\n", name.c_str(), cpu_latency.error().c_str());
+    }
     // before the participant: its receive threads inherit the policy
     if (const std::string rt = EnterRealtime(dds_rt_priority); !rt.empty()) {
       std::fprintf(stderr, "%s: the DDS threads run at normal priority (%s)\n", name.c_str(), rt.c_str());
     }
     PlantNode node(db, config);
-    std::printf("%s: domain %d, transport %s, PD 420 Hz, %d substeps, self-collisions %s, state every %d ticks\n",
+    std::printf("%s: domain %d, transport %s, PD 420 Hz, %d substeps, self-collisions %s, state every %d ticks, "
+                "CPU wake-up latency %s\n",
                 name.c_str(), config.node.dds.domain, config.node.dds.transport.c_str(), config.plant.pd.substeps,
-                config.plant.pd.self_collisions ? "on" : "off", config.state_every);
+                config.plant.pd.self_collisions ? "on" : "off", config.state_every,
+                cpu_latency.active() ? (std::to_string(cpu_latency_us) + " us requested").c_str() : "not requested");
     std::fflush(stdout);
     node.Run();
     std::printf("%s\n", node.Summary().c_str());

@@ -1,6 +1,10 @@
 #include "nodes/realtime.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 
 #include <pthread.h>
@@ -23,6 +27,28 @@ std::string EnterRealtime(int priority) {
   }
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) return std::string("mlockall: ") + std::strerror(errno);
   return "";
+}
+
+CpuLatencyRequest::CpuLatencyRequest(int max_us) {
+  if (max_us < 0) return;
+  constexpr const char* kDevice = "/dev/cpu_dma_latency";
+  const int fd = open(kDevice, O_WRONLY | O_CLOEXEC);
+  if (fd < 0) {
+    error_ = std::string(kDevice) + ": " + std::strerror(errno);
+    return;
+  }
+  // the device takes the limit as a binary 32-bit integer, in microseconds
+  const int32_t value = max_us;
+  if (write(fd, &value, sizeof value) != static_cast<ssize_t>(sizeof value)) {
+    error_ = std::string(kDevice) + ": " + std::strerror(errno);
+    close(fd);
+    return;
+  }
+  fd_ = fd;
+}
+
+CpuLatencyRequest::~CpuLatencyRequest() {
+  if (fd_ >= 0) close(fd_);
 }
 
 }  // namespace mimic::nodes

@@ -13,4 +13,28 @@ namespace mimic::nodes {
 /// permitted).
 std::string EnterRealtime(int priority);
 
+/// A PM QoS request on /dev/cpu_dma_latency: while it lives, the kernel keeps every CPU out of idle
+/// states that take longer than `max_us` to leave (0: CPUs poll when idle instead of halting). On a
+/// virtual machine a halted vCPU is woken through the hypervisor, which put 100-250 us into each
+/// cross-process hand-over of the pipeline on the project's 2-core VM; polling idle vCPUs removes
+/// that. The cost: idle CPUs spin (full power, or the host's CPU time). The request ends when the
+/// object is destroyed or the process exits, however it exits. Needs root (or write access to the
+/// device); otherwise error() says why and nothing is requested.
+class CpuLatencyRequest {
+ public:
+  /// `max_us` >= 0 requests; < 0 requests nothing (active() false, error() empty).
+  explicit CpuLatencyRequest(int max_us);
+  ~CpuLatencyRequest();
+  CpuLatencyRequest(const CpuLatencyRequest&) = delete;
+  CpuLatencyRequest& operator=(const CpuLatencyRequest&) = delete;
+
+  bool active() const { return fd_ >= 0; }
+  /// Why the request could not be made ("" when it was, or none was asked for).
+  const std::string& error() const { return error_; }
+
+ private:
+  int fd_ = -1;
+  std::string error_;
+};
+
 }  // namespace mimic::nodes

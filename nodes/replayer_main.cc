@@ -15,6 +15,7 @@
 #include "nodes/status.h"
 #include "nodes/stop_signal.h"
 #include "nodes/topics.h"
+#include "sim/plant/tick_clock.h"
 
 namespace mn = mimic::nodes;
 
@@ -23,6 +24,7 @@ namespace {
 struct LoopOptions {
   double seconds = 0.0, wait_s = 10.0, status_period = 2.0;
   int rt_priority = 0;
+  double spin_us = 0.0;
 };
 
 // Joint playback: the clip's frames as mimic/body_pose on absolute deadlines.
@@ -42,6 +44,7 @@ int PlayJoints(const mn::JointPlaybackConfig& config, const mn::ParticipantOptio
 
   auto pose = std::make_unique<mimic_msgs::msg::BodyPose>();
   mn::StatusReporter status("mimic-replayer", o.status_period, "frame due->published");
+  mimic::MonotonicTickClock clock(static_cast<int64_t>(o.spin_us * 1e3));
   const int64_t start_ns = mn::MonotonicNs() + 20'000'000;
   const int64_t stop_ns = o.seconds > 0 ? start_ns + mn::SecondsToNs(o.seconds) : INT64_MAX;
   uint64_t late = 0;
@@ -49,7 +52,7 @@ int PlayJoints(const mn::JointPlaybackConfig& config, const mn::ParticipantOptio
     if (!core.Fill(k, start_ns, *pose)) break;
     const int64_t due = pose->stamps().capture_ns();
     if (due >= stop_ns) break;
-    mn::SleepUntilNs(due);
+    clock.SleepUntilNs(due);
     const int64_t now = mn::MonotonicNs();
     if (now - due > 1'000'000) ++late;
     pose->stamps().publish_ns(now);
@@ -82,6 +85,7 @@ int main(int argc, char** argv) {
   dds.name = "mimic-replayer";
   int rt_priority = 0;
   double status_period = 2.0, wait_s = 10.0;
+  double spin_us = static_cast<double>(mimic::MonotonicTickClock::kDefaultSpinNs) * 1e-3;
   mn::Flags flags("mimic-replayer",
                   "Plays a C3D/TRC trial as an OPTOTRAK would deliver it (marker strobes, frame rate from the "
                   "marker count), in real time, on mimic/markers; publishes the performer model on mimic/model.");
@@ -113,6 +117,10 @@ int main(int argc, char** argv) {
   flags.String("qos", &dds.qos_file, "QoS profiles file (default nodes/qos/mimic_qos.xml)");
   flags.Double("wait", &wait_s, "wait this long for a subscriber before starting, s", 0, 600);
   flags.Int("rt-priority", &rt_priority, "SCHED_FIFO priority of the loop (0: normal scheduling)", 0, 99);
+  flags.Double("spin-us", &spin_us,
+               "us before each frame's deadline the loop polls the clock instead of sleeping (hides timer wake-up "
+               "latency at that CPU cost per frame); 0: sleep only",
+               0, 5000);
   flags.Double("status-period", &status_period, "seconds between status lines (0: none)", 0, 3600);
   try {
     if (flags.Parse(argc, argv) == mn::Flags::kHelp) return 0;
@@ -134,7 +142,7 @@ int main(int argc, char** argv) {
   mn::InstallStopHandler();
   if (!joints.joints.empty()) {
     try {
-      return PlayJoints(joints, dds, LoopOptions{config.seconds, wait_s, status_period, rt_priority});
+      return PlayJoints(joints, dds, LoopOptions{config.seconds, wait_s, status_period, rt_priority, spin_us});
     } catch (const std::exception& e) {
       std::cerr << "mimic-replayer: " << e.what() << "\n";
       return 1;
@@ -164,6 +172,7 @@ int main(int argc, char** argv) {
     auto frame = std::make_unique<mimic_msgs::msg::MarkerFrame>();
     mn::StatusReporter status("mimic-replayer", status_period, "capture->published");
     const int64_t latency_ns = mn::SecondsToNs(config.latency_ms * 1e-3);
+    mimic::MonotonicTickClock clock(static_cast<int64_t>(spin_us * 1e3));
     const int64_t start_ns = mn::MonotonicNs() + 20'000'000;
     const int64_t stop_ns = config.seconds > 0 ? start_ns + mn::SecondsToNs(config.seconds) : INT64_MAX;
     uint64_t late = 0;
@@ -171,7 +180,7 @@ int main(int argc, char** argv) {
       if (!core.Fill(k, start_ns, *frame)) break;
       const int64_t due = frame->stamps().capture_ns() + latency_ns;
       if (due >= stop_ns) break;
-      mn::SleepUntilNs(due);
+      clock.SleepUntilNs(due);
       const int64_t now = mn::MonotonicNs();
       if (now - due > 1'000'000) ++late;
       frame->stamps().publish_ns(now);

@@ -16,5 +16,5 @@ listener=$!
 launch_status=$?
 wait "$listener"
 cat "$run/latency.txt"
-grep -h "ticks,\|published\|poses,\|commands (" "$run"/*.log | sed 's/^/  /'
+grep -hE "ticks,|published [0-9]+ frames|[0-9]+ poses,|commands \(" "$run"/*.log | sed 's/^/  /'
 [ $launch_status -eq 0 ] || { echo "pipeline latency: the launch failed (status $launch_status)"; cat "$run/launch.txt"; exit 1; }
