@@ -177,7 +177,9 @@ if [ $dashboard -eq 1 ] && [ -x "$build/bin/mimic-dashboard" ] && [ -t 1 ]; then
   wait "$watcher" 2>/dev/null
   dashboard_quit=1
 elif [ $quiet -eq 0 ]; then
-  tail -q -n 0 -F "${started[@]/#/$run_dir/}" --pid=$$ 2>/dev/null | sed -u 's/^/  /' &
+  logs=()
+  for r in "${started[@]}"; do logs+=("$run_dir/$r.log"); done
+  tail -q -n +1 -F "${logs[@]}" --pid=$$ 2>/dev/null | sed -u 's/^/  /' &
   tail_pid=$!
 fi
 
