@@ -181,7 +181,7 @@ bool LimiterNode::StartTransition(const msg::BodyPose& pose, int64_t now_ns) {
     // rate-limited ramp of the JointLimiter takes over, said in the log. A search that ran out of
     // time holds the posture and plans again at the next pose.
     const bool ends_in_contact = plan.status == PlanStatus::kStartInvalid || plan.status == PlanStatus::kGoalInvalid;
-    if (now_ns - last_failure_log_ns_ >= kNsPerSecond) {
+    if (last_failure_log_ns_ == INT64_MIN || now_ns - last_failure_log_ns_ >= kNsPerSecond) {
       last_failure_log_ns_ = now_ns;
       std::fprintf(stderr, "%s: no transition to pose %llu (%s): %s; %s\n", config_.node.dds.name.c_str(),
                    static_cast<unsigned long long>(pose.seq()), PlanStatusName(plan.status), plan.message.c_str(),
