@@ -105,12 +105,18 @@ declare -A pid
 status=0
 started=()
 
+# stop_all [GRACE]: SIGINT to every node still running (after GRACE seconds in which they may stop by
+# themselves), SIGKILL to any still running 5 s later
 stop_all() {
-  local r
+  local r grace=${1:-0}
+  local deadline=$((SECONDS + grace))
   for r in "${started[@]}"; do
-    kill -INT "${pid[$r]}" 2>/dev/null
+    while kill -0 "${pid[$r]}" 2>/dev/null && [ $SECONDS -lt $deadline ]; do sleep 0.1; done
   done
-  local deadline=$((SECONDS + 5))
+  for r in "${started[@]}"; do
+    kill -0 "${pid[$r]}" 2>/dev/null && kill -INT "${pid[$r]}" 2>/dev/null
+  done
+  deadline=$((SECONDS + 5))
   for r in "${started[@]}"; do
     while kill -0 "${pid[$r]}" 2>/dev/null && [ $SECONDS -lt $deadline ]; do sleep 0.1; done
     if kill -0 "${pid[$r]}" 2>/dev/null; then
@@ -132,13 +138,17 @@ collect() {
   done
 }
 
+# Ctrl-C in a terminal reaches the nodes too (one process group): they are given 3 s to stop on it
+# before the launcher sends its own SIGINT (a node takes a second SIGINT as "leave now"); a SIGTERM
+# to the launcher alone is passed on at once
 on_signal() {
   echo "launch: stopping" >&2
-  stop_all
+  stop_all "$1"
   collect
   exit $status
 }
-trap on_signal INT TERM
+trap 'on_signal 3' INT
+trap 'on_signal 0' TERM
 
 # subscribers first, the replayer last (it waits for its subscriber)
 order=()
