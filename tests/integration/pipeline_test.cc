@@ -212,10 +212,10 @@ TEST(Pipeline, FourProcessesOnTheBundledClip) {
   const double rms = std::sqrt(sum / n);
   RecordProperty("tracking_rms_deg", std::to_string(rms * 180.0 / M_PI));
   EXPECT_LT(rms, kTrackingRmsLimit);
-  std::printf("pipeline: %llu frames published, %zu reached the plant, %zu with all stamps in order, "
-              "%llu commands, tracking RMS %.3f deg\n",
-              static_cast<unsigned long long>(published), reached.size(), complete.size(),
-              static_cast<unsigned long long>(commands), rms * 180.0 / M_PI);
+  std::printf("pipeline: %llu frames published, %zu reached the plant (missing: %s), %zu with all stamps in "
+              "order, %llu commands, tracking RMS %.3f deg\n",
+              static_cast<unsigned long long>(published), reached.size(), missing.empty() ? "none" : missing.c_str(),
+              complete.size(), static_cast<unsigned long long>(commands), rms * 180.0 / M_PI);
 }
 
 
