@@ -27,6 +27,40 @@ struct LoopOptions {
   double spin_us = 0.0;
 };
 
+// Publishes sample k = 0, 1, ... on absolute deadlines from one start instant: fill(k, start_ns)
+// fills `msg` with sample k and returns its due instant (-1: past the end); a late sample is published
+// at once and counted, never skipped. stamp(now) adds the publish stamps, extra(k, late, buf, size)
+// writes the status line's detail. Ends at the last sample, after o.seconds or on a stop request, and prints the totals
+// of the `noun` (frames, poses) published.
+template <class T, class Fill, class Stamp, class Extra>
+void PublishOnDeadlines(mn::Writer<T>& writer, typename T::Msg& msg, mn::StatusReporter& status, const LoopOptions& o,
+                        const char* noun, Fill fill, Stamp stamp, Extra extra) {
+  mimic::MonotonicTickClock clock(static_cast<int64_t>(o.spin_us * 1e3));
+  const int64_t start_ns = mn::MonotonicNs() + 20'000'000;
+  const int64_t stop_ns = o.seconds > 0 ? start_ns + mn::SecondsToNs(o.seconds) : INT64_MAX;
+  uint64_t late = 0;
+  for (int64_t k = 0; !mn::StopRequested(); ++k) {
+    const int64_t due = fill(k, start_ns);
+    if (due < 0 || due >= stop_ns) break;
+    clock.SleepUntilNs(due);
+    const int64_t now = mn::MonotonicNs();
+    if (now - due > 1'000'000) ++late;
+    stamp(now);
+    if (writer.Write(msg)) {
+      status.CountEvent();
+    } else {
+      status.CountDrop();
+    }
+    status.AddLatency(now - msg.stamps().capture_ns());
+    char detail[96];
+    extra(k, late, detail, sizeof detail);
+    status.MaybePrint(now, detail);
+  }
+  std::printf("mimic-replayer: published %llu %s, %llu refused, %llu late by more than 1 ms\n",
+              static_cast<unsigned long long>(status.total_events()), noun,
+              static_cast<unsigned long long>(status.total_drops()), static_cast<unsigned long long>(late));
+}
+
 // Joint playback: the clip's frames as mimic/body_pose on absolute deadlines.
 int PlayJoints(const mn::JointPlaybackConfig& config, const mn::ParticipantOptions& dds, const LoopOptions& o) {
   const mimic::KinematicModel db = mimic::KinematicModel::Db();
@@ -44,36 +78,19 @@ int PlayJoints(const mn::JointPlaybackConfig& config, const mn::ParticipantOptio
 
   auto pose = std::make_unique<mimic_msgs::msg::BodyPose>();
   mn::StatusReporter status("mimic-replayer", o.status_period, "frame due->published");
-  mimic::MonotonicTickClock clock(static_cast<int64_t>(o.spin_us * 1e3));
-  const int64_t start_ns = mn::MonotonicNs() + 20'000'000;
-  const int64_t stop_ns = o.seconds > 0 ? start_ns + mn::SecondsToNs(o.seconds) : INT64_MAX;
-  uint64_t late = 0;
-  for (int64_t k = 0; !mn::StopRequested(); ++k) {
-    if (!core.Fill(k, start_ns, *pose)) break;
-    const int64_t due = pose->stamps().capture_ns();
-    if (due >= stop_ns) break;
-    clock.SleepUntilNs(due);
-    const int64_t now = mn::MonotonicNs();
-    if (now - due > 1'000'000) ++late;
-    pose->stamps().publish_ns(now);
-    pose->stamps().ik_start_ns(now);
-    pose->stamps().ik_done_ns(now);
-    if (poses.Write(*pose)) {
-      status.CountEvent();
-    } else {
-      status.CountDrop();
-    }
-    status.AddLatency(now - due);
-    char extra[96];
-    std::snprintf(extra, sizeof(extra), "%sframe %lld | late %llu | subscribers %d",
-                  k < core.lead_in_frames() ? "lead-in, " : "", static_cast<long long>(core.ClipFrame(k) + 1),
-                  static_cast<unsigned long long>(late),
-                  poses.matched());
-    status.MaybePrint(now, extra);
-  }
-  std::printf("mimic-replayer: published %llu poses, %llu refused, %llu late by more than 1 ms\n",
-              static_cast<unsigned long long>(status.total_events()),
-              static_cast<unsigned long long>(status.total_drops()), static_cast<unsigned long long>(late));
+  PublishOnDeadlines(
+      poses, *pose, status, o, "poses",
+      [&](int64_t k, int64_t start_ns) { return core.Fill(k, start_ns, *pose) ? pose->stamps().capture_ns() : -1; },
+      [&](int64_t now) {
+        pose->stamps().publish_ns(now);
+        pose->stamps().ik_start_ns(now);
+        pose->stamps().ik_done_ns(now);
+      },
+      [&](int64_t k, uint64_t late, char* buf, size_t size) {
+        std::snprintf(buf, size, "%sframe %lld | late %llu | subscribers %d",
+                      k < core.lead_in_frames() ? "lead-in, " : "", static_cast<long long>(core.ClipFrame(k) + 1),
+                      static_cast<unsigned long long>(late), poses.matched());
+      });
   return 0;
 }
 
@@ -140,9 +157,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   mn::InstallStopHandler();
+  const LoopOptions loop{config.seconds, wait_s, status_period, rt_priority, spin_us};
   if (!joints.joints.empty()) {
     try {
-      return PlayJoints(joints, dds, LoopOptions{config.seconds, wait_s, status_period, rt_priority, spin_us});
+      return PlayJoints(joints, dds, loop);
     } catch (const std::exception& e) {
       std::cerr << "mimic-replayer: " << e.what() << "\n";
       return 1;
@@ -166,39 +184,21 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     markers.WaitForMatch(1, mn::MonotonicNs() + mn::SecondsToNs(wait_s));
 
-
-    // absolute deadlines from one start instant: frame k is published at its capture instant plus
-    // the collection latency; a late frame is published at once and counted, never skipped
+    // frame k is due at its capture instant plus the collection latency
     auto frame = std::make_unique<mimic_msgs::msg::MarkerFrame>();
     mn::StatusReporter status("mimic-replayer", status_period, "capture->published");
     const int64_t latency_ns = mn::SecondsToNs(config.latency_ms * 1e-3);
-    mimic::MonotonicTickClock clock(static_cast<int64_t>(spin_us * 1e3));
-    const int64_t start_ns = mn::MonotonicNs() + 20'000'000;
-    const int64_t stop_ns = config.seconds > 0 ? start_ns + mn::SecondsToNs(config.seconds) : INT64_MAX;
-    uint64_t late = 0;
-    for (int64_t k = 0; !mn::StopRequested(); ++k) {
-      if (!core.Fill(k, start_ns, *frame)) break;
-      const int64_t due = frame->stamps().capture_ns() + latency_ns;
-      if (due >= stop_ns) break;
-      clock.SleepUntilNs(due);
-      const int64_t now = mn::MonotonicNs();
-      if (now - due > 1'000'000) ++late;
-      frame->stamps().publish_ns(now);
-      if (markers.Write(*frame)) {
-        status.CountEvent();
-      } else {
-        status.CountDrop();
-      }
-      status.AddLatency(now - frame->stamps().capture_ns());
-      char extra[96];
-      std::snprintf(extra, sizeof(extra), "frame %llu loop %u | late %llu | subscribers %d",
-                    static_cast<unsigned long long>(frame->frame()), frame->loop(),
-                    static_cast<unsigned long long>(late), markers.matched());
-      status.MaybePrint(now, extra);
-    }
-    std::printf("mimic-replayer: published %llu frames, %llu refused, %llu late by more than 1 ms\n",
-                static_cast<unsigned long long>(status.total_events()),
-                static_cast<unsigned long long>(status.total_drops()), static_cast<unsigned long long>(late));
+    PublishOnDeadlines(
+        markers, *frame, status, loop, "frames",
+        [&](int64_t k, int64_t start_ns) {
+          return core.Fill(k, start_ns, *frame) ? frame->stamps().capture_ns() + latency_ns : -1;
+        },
+        [&](int64_t now) { frame->stamps().publish_ns(now); },
+        [&](int64_t, uint64_t late, char* buf, size_t size) {
+          std::snprintf(buf, size, "frame %llu loop %u | late %llu | subscribers %d",
+                        static_cast<unsigned long long>(frame->frame()), frame->loop(),
+                        static_cast<unsigned long long>(late), markers.matched());
+        });
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "mimic-replayer: " << e.what() << "\n";
