@@ -5,6 +5,8 @@
 
 #include <Eigen/Geometry>
 
+#include "core/kinematics/twist.h"
+
 namespace mimic::nodes {
 
 void JointPlaybackConfig::Validate() const {
@@ -61,9 +63,7 @@ bool JointPlaybackCore::Fill(int64_t k, int64_t start_ns, mimic_msgs::msg::BodyP
   out.stamps().capture_ns(start_ns + CaptureOffsetNs(k));
   const Eigen::Vector3d& r = clip_.r[i];
   const Eigen::Vector3d& d = clip_.d[i];
-  const double angle = r.norm();
-  const Eigen::Quaterniond q =
-      angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, r / angle)) : Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond q(RotationFromVector(r));
   for (int a = 0; a < 3; ++a) {
     out.r_world_body()[a] = r[a];
     out.p_world_body()[a] = d[a];
