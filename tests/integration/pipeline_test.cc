@@ -104,6 +104,29 @@ void StopNodes(std::vector<Process>& nodes) {
   }
 }
 
+// `args` and the flags that put a node on DDS domain `domain` over shared memory.
+std::vector<std::string> OnDomain(int domain, std::vector<std::string> args) {
+  for (const std::string& a : {std::string("--domain"), std::to_string(domain), std::string("--transport"),
+                               std::string("shm")}) {
+    args.push_back(a);
+  }
+  return args;
+}
+
+// The end of a run: waits up to `timeout` s for the replayer to end by itself, gives the last
+// commands `settle` s to reach the plant, stops the other nodes (StopNodes) and kills a replayer
+// that did not end. True when the replayer ended by itself.
+bool EndRun(Process& replayer, std::vector<Process>& nodes, double timeout, double settle) {
+  const bool ended = WaitExit(replayer, timeout);
+  SleepUntilNs(MonotonicNs() + SecondsToNs(settle));
+  StopNodes(nodes);
+  if (!ended) {
+    kill(replayer.pid, SIGKILL);
+    WaitExit(replayer, 5.0);
+  }
+  return ended;
+}
+
 TEST(Pipeline, FourProcessesOnTheBundledClip) {
   ASSERT_EQ(access((kData + "performer.yaml").c_str(), R_OK), 0) << "the build generates " << kData;
   const KinematicModel db = KinematicModel::Db();
@@ -137,27 +160,18 @@ TEST(Pipeline, FourProcessesOnTheBundledClip) {
     if (!s.holding() && !s.transition() && s.source_seq() > 0) tracking.emplace_back(s.seq(), s.tracking_error_rms());
   });
 
-  const std::vector<std::string> dds{"--domain", std::to_string(kDomain), "--transport", "shm"};
-  auto with = [&](std::vector<std::string> a) {
-    a.insert(a.end(), dds.begin(), dds.end());
-    return a;
-  };
   std::vector<Process> nodes;
-  nodes.push_back(Start("plant", with({"--status-period", "2"})));
-  nodes.push_back(Start("limiter", with({"--status-period", "2"})));
-  nodes.push_back(Start("ik", with({"--model", kData + "performer.yaml", "--strobe-correction", "--status-period", "2"})));
-  Process replayer = Start("replayer", with({"--trial", kData + "dance.c3d", "--model", kData + "performer.yaml",
-                                             "--noise-mm", "0.2", "--occlusion", "0.02", "--seconds",
-                                             std::to_string(kReplaySeconds), "--wait", "20", "--status-period", "2"}));
+  nodes.push_back(Start("plant", OnDomain(kDomain, {"--status-period", "2"})));
+  nodes.push_back(Start("limiter", OnDomain(kDomain, {"--status-period", "2"})));
+  nodes.push_back(Start(
+      "ik", OnDomain(kDomain, {"--model", kData + "performer.yaml", "--strobe-correction", "--status-period", "2"})));
+  Process replayer =
+      Start("replayer", OnDomain(kDomain, {"--trial", kData + "dance.c3d", "--model", kData + "performer.yaml",
+                                           "--noise-mm", "0.2", "--occlusion", "0.02", "--seconds",
+                                           std::to_string(kReplaySeconds), "--wait", "20", "--status-period", "2"}));
 
   // the replay ends by itself; then every other node stops cleanly on SIGINT
-  const bool replay_ended = WaitExit(replayer, kReplaySeconds + 40.0);
-  SleepUntilNs(MonotonicNs() + 500'000'000);  // the last commands reach the plant
-  StopNodes(nodes);
-  if (!replay_ended) {
-    kill(replayer.pid, SIGKILL);
-    WaitExit(replayer, 5.0);
-  }
+  const bool replay_ended = EndRun(replayer, nodes, kReplaySeconds + 40.0, 0.5);
   ASSERT_TRUE(replay_ended) << "the replayer did not finish; log:\n" << Read(replayer.log);
   nodes.push_back(replayer);
   for (const Process& p : nodes) {
@@ -267,20 +281,13 @@ TEST(Pipeline, StartsIntoRaisedArmsWithoutSelfContact) {
     if (!s.transition() && !s.holding() && s.transitions() > 0) ++tracking_ticks_after_transition;
   });
 
-  const std::vector<std::string> dds{"--domain", std::to_string(kDomainRaised), "--transport", "shm"};
-  auto with = [&](std::vector<std::string> a) {
-    a.insert(a.end(), dds.begin(), dds.end());
-    return a;
-  };
   std::vector<Process> nodes;
-  nodes.push_back(Start("plant", with({"--status-period", "2"})));
-  nodes.push_back(Start("limiter", with({"--status-period", "2"})));
-  nodes.push_back(Start("ik", with({"--model", kData + "performer.yaml", "--status-period", "2"})));
-  Process replayer = Start("replayer", with({"--trial", c3d, "--model", kData + "performer.yaml", "--wait", "20",
-                                             "--status-period", "2"}));
-  const bool replay_ended = WaitExit(replayer, 60.0);
-  SleepUntilNs(MonotonicNs() + 500'000'000);
-  StopNodes(nodes);
+  nodes.push_back(Start("plant", OnDomain(kDomainRaised, {"--status-period", "2"})));
+  nodes.push_back(Start("limiter", OnDomain(kDomainRaised, {"--status-period", "2"})));
+  nodes.push_back(Start("ik", OnDomain(kDomainRaised, {"--model", kData + "performer.yaml", "--status-period", "2"})));
+  Process replayer = Start("replayer", OnDomain(kDomainRaised, {"--trial", c3d, "--model", kData + "performer.yaml",
+                                                                "--wait", "20", "--status-period", "2"}));
+  const bool replay_ended = EndRun(replayer, nodes, 60.0, 0.5);
   for (const Process& p : nodes) {
     EXPECT_TRUE(WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0) << p.name << "; log:\n" << Read(p.log);
   }
@@ -376,23 +383,12 @@ TEST(Pipeline, PlaysAConcatenatedJointFileToThePlant) {
     last_q = q;
   });
 
-  const std::vector<std::string> dds{"--domain", std::to_string(kDomainJoints), "--transport", "shm"};
-  auto with = [&](std::vector<std::string> v) {
-    v.insert(v.end(), dds.begin(), dds.end());
-    return v;
-  };
   std::vector<Process> nodes;
-  nodes.push_back(Start("plant", with({"--status-period", "2"})));
-  nodes.push_back(Start("limiter", with({"--status-period", "2"})));
-  Process replayer = Start("replayer", with({"--joints", show, "--lead-in", std::to_string(kLeadIn), "--wait", "20",
-                                             "--status-period", "2"}));
-  const bool replay_ended = WaitExit(replayer, clip.duration() + kLeadIn + 40.0);
-  SleepUntilNs(MonotonicNs() + 700'000'000);  // the last commands reach the plant, DB settles
-  StopNodes(nodes);
-  if (!replay_ended) {
-    kill(replayer.pid, SIGKILL);
-    WaitExit(replayer, 5.0);
-  }
+  nodes.push_back(Start("plant", OnDomain(kDomainJoints, {"--status-period", "2"})));
+  nodes.push_back(Start("limiter", OnDomain(kDomainJoints, {"--status-period", "2"})));
+  Process replayer = Start("replayer", OnDomain(kDomainJoints, {"--joints", show, "--lead-in", std::to_string(kLeadIn),
+                                                                "--wait", "20", "--status-period", "2"}));
+  const bool replay_ended = EndRun(replayer, nodes, clip.duration() + kLeadIn + 40.0, 0.7);  // DB settles
   ASSERT_TRUE(replay_ended) << Read(replayer.log);
   nodes.push_back(replayer);
   for (const Process& p : nodes) {
