@@ -7,13 +7,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <memory>
-#include <vector>
 
 #include <benchmark/benchmark.h>
 
@@ -21,6 +19,7 @@
 #include "nodes/endpoint.h"
 #include "nodes/participant.h"
 #include "nodes/realtime.h"
+#include "nodes/status.h"
 #include "nodes/topics.h"
 
 namespace mimic::nodes {
@@ -34,14 +33,12 @@ struct Figures {
   double p50_us = 0, p99_us = 0, max_us = 0;
 };
 
-Figures Summarise(std::vector<int64_t> v) {
+// p50 / p99 / max of the window's values (nodes/status.h, the nodes' own percentiles).
+Figures Summarise(LatencyWindow& w) {
   Figures f;
-  if (v.empty()) return f;
-  std::sort(v.begin(), v.end());
-  auto at = [&](double p) { return static_cast<double>(v[static_cast<size_t>(p * static_cast<double>(v.size() - 1))]) * 1e-3; };
-  f.p50_us = at(0.50);
-  f.p99_us = at(0.99);
-  f.max_us = static_cast<double>(v.back()) * 1e-3;
+  f.p50_us = static_cast<double>(w.Percentile(50)) * 1e-3;
+  f.p99_us = static_cast<double>(w.Percentile(99)) * 1e-3;
+  f.max_us = static_cast<double>(w.Percentile(100)) * 1e-3;
   return f;
 }
 
@@ -53,14 +50,13 @@ int RunReader(int fd) {
   ParticipantOptions o;
   o.domain = kDomain;
   o.name = "dds-hop-reader";
-  std::vector<int64_t> hops;
-  hops.reserve(kSamples);
+  LatencyWindow hops(kSamples);
   std::atomic<int> count{0};
   {
     Participant participant(o);
     Reader<T> reader(participant, [&](const typename T::Msg& m, int64_t receive_ns) {
       if (count.load() < kSamples) {
-        hops.push_back(receive_ns - m.stamps().capture_ns());
+        hops.Add(receive_ns - m.stamps().capture_ns());
         count.fetch_add(1);
       }
     });
@@ -68,7 +64,7 @@ int RunReader(int fd) {
     while (count.load() < kSamples && MonotonicNs() < deadline) SleepUntilNs(MonotonicNs() + 10'000'000);
   }
   const Figures f = Summarise(hops);
-  const int n = static_cast<int>(hops.size());
+  const int n = static_cast<int>(hops.count());
   return write(fd, &f, sizeof f) == sizeof f && write(fd, &n, sizeof n) == sizeof n ? 0 : 1;
 }
 
@@ -90,7 +86,7 @@ void BM_Hop(benchmark::State& state) {
   close(pipe_fd[1]);
   const CpuLatencyRequest cpu(poll_idle ? 0 : -1);
   const std::string rt = EnterRealtime(70);
-  std::vector<int64_t> writes;
+  LatencyWindow writes(kSamples + 20);
   {
     ParticipantOptions o;
     o.domain = kDomain;
@@ -109,7 +105,7 @@ void BM_Hop(benchmark::State& state) {
         msg->seq(static_cast<uint64_t>(k));
         msg->stamps().capture_ns(start);
         writer.Write(*msg);
-        writes.push_back(MonotonicNs() - start);
+        writes.Add(MonotonicNs() - start);
       }
     }
   }
