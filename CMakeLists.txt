@@ -18,6 +18,13 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# ccache, when installed, makes rebuilds of a fresh tree cheap (it changes nothing else).
+find_program(MIMIC_CCACHE ccache)
+if(MIMIC_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER "${MIMIC_CCACHE}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${MIMIC_CCACHE}")
+endif()
+
 add_compile_options(-Wall -Wextra)
 if(MIMIC_SANITIZE)
   add_compile_options(-fsanitize=${MIMIC_SANITIZE} -fno-omit-frame-pointer)
