@@ -5,6 +5,6 @@ add_library(mimic_core STATIC ${mimic_core_sources})
 target_include_directories(mimic_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(mimic_core PUBLIC Eigen3::Eigen Ceres::ceres yaml-cpp urdfdom::urdfdom_model
   PRIVATE tinyxml2::tinyxml2)
-target_compile_definitions(mimic_core PUBLIC
-  MIMIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  MIMIC_SHARED_DATA_DIR="${MIMIC_SHARED_DATA_DIR}")
+# The source tree is named in one file only (core/resources: the last fallback for resources).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/resources/resource_path.cc PROPERTIES
+  COMPILE_DEFINITIONS MIMIC_BUILD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,4 +1,5 @@
 #include "nodes/participant.h"
+#include "core/resources/resource_path.h"
 
 #include <cstdlib>
 #include <fstream>
@@ -14,7 +15,7 @@ using eprosima::fastdds::dds::DomainParticipantFactory;
 using eprosima::fastdds::dds::DomainParticipantQos;
 using eprosima::fastrtps::types::ReturnCode_t;
 
-std::string DefaultQosFile() { return std::string(MIMIC_SOURCE_DIR) + "/nodes/qos/mimic_qos.xml"; }
+std::string DefaultQosFile() { return ResourcePath("nodes/qos/mimic_qos.xml"); }
 
 std::string LoadQosProfiles(const std::string& path) {
   std::string file = path;

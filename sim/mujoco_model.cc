@@ -1,4 +1,5 @@
 #include "sim/mujoco_model.h"
+#include "core/resources/resource_path.h"
 
 #include <array>
 #include <fstream>
@@ -13,7 +14,7 @@ MjModelPtr LoadMujocoModel(const std::string& path) {
   return MjModelPtr(m);
 }
 
-std::string DbUrdfPath() { return std::string(MIMIC_SOURCE_DIR) + "/sim/db/db.urdf"; }
+std::string DbUrdfPath() { return ResourcePath("sim/db/db.urdf"); }
 
 MjModelPtr LoadDbMujocoModel() { return LoadMujocoModel(DbUrdfPath()); }
 

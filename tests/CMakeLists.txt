@@ -3,6 +3,9 @@
 # libraries. Every *_test.cc is one executable; its tests are discovered into ctest.
 include(GoogleTest)
 
+# Test-only paths: the source tree (fixtures next to the code) and the shared real recordings.
+add_compile_definitions(MIMIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MIMIC_SHARED_DATA_DIR="${MIMIC_SHARED_DATA_DIR}")
+
 function(mimic_add_tests dir)
   file(GLOB_RECURSE tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
   foreach(src ${tests})

@@ -9,6 +9,7 @@
 #include "core/calibration/calibrate.h"
 #include "core/capture/capture_file.h"
 #include "core/model/performer_model.h"
+#include "core/resources/resource_path.h"
 
 namespace {
 
@@ -196,7 +197,7 @@ int main(int argc, char** argv) {
     std::printf("  shoulder width %.3f, hip width %.3f\n", seg.shoulder_width, seg.hip_width);
     mimic::SavePerformerModel(model, out);
     if (urdf.empty()) urdf = (std::filesystem::path(out).replace_extension(".urdf")).string();
-    mimic::WritePerformerUrdf(model, std::string(MIMIC_SOURCE_DIR) + "/sim/db/db.urdf", urdf);
+    mimic::WritePerformerUrdf(model, mimic::ResourcePath("sim/db/db.urdf"), urdf);
     std::printf("\nwrote %s and %s\n", out.c_str(), urdf.c_str());
     return 0;
   } catch (const std::exception& e) {

@@ -9,6 +9,7 @@
 
 #include "core/capture/capture_file.h"
 #include "core/convert/convert.h"
+#include "core/resources/resource_path.h"
 
 namespace {
 
@@ -128,7 +129,7 @@ int main(int argc, char** argv) {
       const std::string series = report + "/ik_series.csv";
       mimic::WriteSeriesCsv(c, trial, series);
       std::printf("wrote %s\n", series.c_str());
-      const std::string script = std::string(MIMIC_SOURCE_DIR) + "/tools/plot_ik_series.py";
+      const std::string script = mimic::ResourcePath("tools/plot_ik_series.py");
       // Debian's python3 carries python3-matplotlib; another python3 first on PATH may not
       const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
       const std::string cmd = python + " '" + script + "' '" + series + "' '" + report + "'";

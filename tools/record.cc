@@ -17,6 +17,7 @@
 #include "nodes/stop_signal.h"
 #include "tools/record_format.h"
 #include "tools/record_topics.h"
+#include "core/resources/resource_path.h"
 
 namespace mn = mimic::nodes;
 namespace mt = mimic::tools;
@@ -114,7 +115,7 @@ int Run(const RecordConfig& config, const std::string& command) {
   // declare every channel before any sample can arrive, then create the readers
   std::vector<std::unique_ptr<Channel>> channels;
   uint16_t next_id = 0;
-  const std::string idl_dir = std::string(MIMIC_SOURCE_DIR) + "/idl";
+  const std::string idl_dir = mimic::ResourcePath("idl");
   mt::ForEachTopic([&](auto topic, std::string_view name, std::string_view idl_file) {
     using T = typename decltype(topic)::type;
     if (!selected.count(std::string(name))) return;

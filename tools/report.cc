@@ -20,6 +20,7 @@
 #include "tools/dashboard_model.h"
 #include "tools/record_format.h"
 #include "tools/record_topics.h"
+#include "core/resources/resource_path.h"
 
 namespace mn = mimic::nodes;
 namespace mt = mimic::tools;
@@ -36,7 +37,7 @@ struct ReportConfig {
   bool info = false;     ///< only describe the recording
   bool plots = true;     ///< run the plotting script after writing the CSV files
   std::string python = "/usr/bin/python3";  ///< Debian's python3 with python3-matplotlib
-  std::string script = std::string(MIMIC_SOURCE_DIR) + "/tools/report_plots.py";
+  std::string script = mimic::ResourcePath("tools/report_plots.py");
   std::string title;     ///< page title; empty: the recording's file name
 
   void Validate() const {

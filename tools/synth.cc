@@ -7,6 +7,7 @@
 #include "core/capture/c3d_writer.h"
 #include "core/model/reference_pose.h"
 #include "core/synthetic/synthetic_performer.h"
+#include "core/resources/resource_path.h"
 
 namespace {
 
@@ -93,7 +94,7 @@ int main(int argc, char** argv) {
                 << trial.markers.num_markers() << " markers, " << rate << " Hz)\n";
     }
     mimic::SavePerformerModel(truth, out + "/truth.yaml");
-    mimic::WritePerformerUrdf(truth, std::string(MIMIC_SOURCE_DIR) + "/sim/db/db.urdf", out + "/truth.urdf");
+    mimic::WritePerformerUrdf(truth, mimic::ResourcePath("sim/db/db.urdf"), out + "/truth.urdf");
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "mimic-synth: " << e.what() << "\n";

@@ -1,4 +1,5 @@
 #include "core/kinematics/kinematic_model.h"
+#include "core/resources/resource_path.h"
 
 #include <cmath>
 #include <deque>
@@ -105,8 +106,8 @@ KinematicModel KinematicModel::FromUrdfFile(const std::string& urdf_path, const 
 }
 
 KinematicModel KinematicModel::Db() {
-  return FromUrdfFile(std::string(MIMIC_SOURCE_DIR) + "/sim/db/db.urdf",
-                      std::string(MIMIC_SOURCE_DIR) + "/sim/db/limits.yaml");
+  return FromUrdfFile(ResourcePath("sim/db/db.urdf"),
+                      ResourcePath("sim/db/limits.yaml"));
 }
 
 KinematicModel KinematicModel::FromUrdfString(const std::string& urdf_xml, const std::string& source,

@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "core/markerset/glob.h"
+#include "core/resources/resource_path.h"
 
 namespace mimic {
 namespace {
@@ -297,7 +298,7 @@ MarkerSet ParseMarkerSet(const std::string& yaml_text, const std::string& source
   return set;
 }
 
-std::string ShippedMarkerSetDirectory() { return std::string(MIMIC_SOURCE_DIR) + "/core/markersets"; }
+std::string ShippedMarkerSetDirectory() { return ResourcePath("core/markersets"); }
 
 std::vector<std::string> ShippedMarkerSets() {
   std::vector<std::string> names;

@@ -95,7 +95,7 @@ MarkerSet LoadMarkerSet(const std::string& path_or_name);
 /// The file LoadMarkerSet reads for `path_or_name` (whether or not it exists).
 std::string MarkerSetPath(const std::string& path_or_name);
 
-/// The folder of the shipped marker sets: MIMIC_SOURCE_DIR/core/markersets.
+/// The folder of the shipped marker sets: ResourcePath("core/markersets") (core/resources).
 std::string ShippedMarkerSetDirectory();
 
 /// Names of the shipped marker sets (file stems of *.yaml there), sorted.
