@@ -167,11 +167,12 @@ int main(int argc, char** argv) {
     }
   }
   try {
-    mn::ReplayerCore core(config);
-    // before the participant: its threads inherit the real-time policy
+    // before loading the trial (a restarted replayer is back sooner on a busy host) and before the
+    // participant (its threads inherit the real-time policy)
     if (const std::string rt = mn::EnterRealtime(rt_priority); !rt.empty()) {
       std::printf("mimic-replayer: normal scheduling (%s)\n", rt.c_str());
     }
+    mn::ReplayerCore core(config);
     mn::Participant participant(dds);
     mn::Writer<mn::ModelTopic> model_writer(participant);
     mn::Writer<mn::MarkersTopic> markers(participant);

@@ -2,6 +2,13 @@
 # Starts mimic's process set (or the roles named), writes each node's log to a run folder, stops
 # every process it started on Ctrl-C or when the trial ends, and exits non-zero if any node failed.
 #
+# Supervision: a node other than the plant that dies (a crash, kill -9, a non-zero exit) is started
+# again after a back-off (0.5 s, doubling to 4 s) while the robot holds its posture, at most
+# --max-restarts times per node in 60 s (then the set stops, status 1); the replayer starts its trial
+# again from the beginning, and the limiter ramps (or plans a transition) from where DB stands. The
+# plant is never restarted: when it dies the launcher stops the set and exits 1 (a real robot would
+# be in its own safe stop). --no-respawn turns supervision off: any node that dies ends the run.
+#
 #   tools/launch.sh [options] [ROLE ...]      roles: plant limiter ik replayer (default: all four)
 #
 # Options:
@@ -23,6 +30,8 @@
 #                       extra flags for one node (see mimic-<node> --help)
 #   --quiet             no status lines on the terminal (logs only)
 #   --dashboard         show the live dashboard (mimic-dashboard) instead of the nodes' status lines
+#   --no-respawn        a node that dies is not started again: the run ends (status 1)
+#   --max-restarts N    restarts of one node within 60 s before the launcher gives up (default 5)
 #   -h, --help          this text
 #
 # A set split across hosts: run the roles of each host with --transport udp and the same --domain;
@@ -32,11 +41,12 @@ set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${MIMIC_BUILD_DIR:-$root/build}"
 model="" trial="" joints="" seconds="" loop=0 transport="shm" domain=0 run_dir="" quiet=0 dashboard=0
-noise=0.2 occlusion=0.02
+noise=0.2 occlusion=0.02 respawn=1 max_restarts=5
 declare -A extra=([ik]="" [limiter]="" [plant]="" [replayer]="")
 roles=()
 
-usage() { sed -n '2,29p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+# the comment block at the top of this file
+usage() { sed -n '2,/^[^#]/p' "${BASH_SOURCE[0]}" | sed '/^[^#]/d; s/^# \{0,1\}//'; }
 die() { echo "launch: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
@@ -58,6 +68,8 @@ while [ $# -gt 0 ]; do
     --replayer-args) extra[replayer]="${2?}"; shift 2 ;;
     --quiet) quiet=1; shift ;;
     --dashboard) dashboard=1; shift ;;
+    --no-respawn) respawn=0; shift ;;
+    --max-restarts) max_restarts="${2:?--max-restarts needs a number}"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     plant|limiter|ik|replayer) roles+=("$1"); shift ;;
     *) die "unknown argument '$1' (see --help)" ;;
@@ -71,6 +83,7 @@ fi
 [ ${#roles[@]} -gt 0 ] || roles=(plant limiter ik replayer)
 case "$transport" in shm|udp) ;; *) die "--transport must be shm or udp, got '$transport'" ;; esac
 [[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 232 ] || die "--domain must be 0-232, got '$domain'"
+[[ "$max_restarts" =~ ^[0-9]+$ ]] || die "--max-restarts must be a whole number, got '$max_restarts'"
 [ -z "$seconds" ] || [[ "$seconds" =~ ^[0-9]+([.][0-9]+)?$ ]] || die "--seconds must be a number, got '$seconds'"
 
 synthetic="$build/data/synthetic"
@@ -101,9 +114,13 @@ fi
 [ $loop -eq 1 ] && args[replayer]+=" --loop"
 [ -n "$seconds" ] && args[replayer]+=" --seconds $seconds"
 
-declare -A pid
+declare -A pid reaped restarts_at due
 status=0
 started=()
+dash_pid=""
+
+# deciseconds on the monotonic-enough wall clock (for back-off deadlines)
+now_ds() { local t=${EPOCHREALTIME/./}; echo $((t / 100000)); }
 
 # stop_all [GRACE]: SIGINT to every node still running (after GRACE seconds in which they may stop by
 # themselves), SIGKILL to any still running 5 s later
@@ -111,13 +128,16 @@ stop_all() {
   local r grace=${1:-0}
   local deadline=$((SECONDS + grace))
   for r in "${started[@]}"; do
+    [ -n "${reaped[$r]:-}" ] && continue
     while kill -0 "${pid[$r]}" 2>/dev/null && [ $SECONDS -lt $deadline ]; do sleep 0.1; done
   done
   for r in "${started[@]}"; do
+    [ -n "${reaped[$r]:-}" ] && continue
     kill -0 "${pid[$r]}" 2>/dev/null && kill -INT "${pid[$r]}" 2>/dev/null
   done
   deadline=$((SECONDS + 5))
   for r in "${started[@]}"; do
+    [ -n "${reaped[$r]:-}" ] && continue
     while kill -0 "${pid[$r]}" 2>/dev/null && [ $SECONDS -lt $deadline ]; do sleep 0.1; done
     if kill -0 "${pid[$r]}" 2>/dev/null; then
       echo "launch: $r did not stop on SIGINT; killing it" >&2
@@ -126,16 +146,26 @@ stop_all() {
   done
 }
 
+# collect: the exit status of every node not yet reaped
 collect() {
   local r rc
   for r in "${started[@]}"; do
+    [ -n "${reaped[$r]:-}" ] && continue
     wait "${pid[$r]}"
     rc=$?
+    reaped[$r]=1
     if [ $rc -ne 0 ]; then
       echo "launch: $r exited with status $rc (log: $run_dir/$r.log)" >&2
       status=1
     fi
   done
+}
+
+stop_dashboard() {
+  if [ -n "$dash_pid" ] && kill -0 "$dash_pid" 2>/dev/null; then
+    kill -TERM "$dash_pid" 2>/dev/null
+    wait "$dash_pid" 2>/dev/null
+  fi
 }
 
 # Ctrl-C in a terminal reaches the nodes too (one process group): they are given 3 s to stop on it
@@ -145,6 +175,7 @@ on_signal() {
   echo "launch: stopping" >&2
   stop_all "$1"
   collect
+  stop_dashboard
   exit $status
 }
 trap 'on_signal 3' INT
@@ -160,32 +191,27 @@ echo "launch: $(printf '%s ' "${order[@]}")| $what | $transport domain $domain |
 # the limiter has no real-time option of its own: run it under SCHED_FIFO where that is allowed
 declare -A prefix=([plant]="" [limiter]="" [ik]="" [replayer]="")
 if [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null 2>&1; then prefix[limiter]="chrt -f 60"; fi
-for r in "${order[@]}"; do
+
+# start_node ROLE: (re)starts one node, its output appended to its log; "ROLE PID" goes to the pids file
+start_node() {
+  local r=$1
   # shellcheck disable=SC2086
-  ${prefix[$r]} "$build/bin/mimic-$r" ${args[$r]} ${extra[$r]} "${common[@]}" >"$run_dir/$r.log" 2>&1 &
+  ${prefix[$r]} "$build/bin/mimic-$r" ${args[$r]} ${extra[$r]} "${common[@]}" >>"$run_dir/$r.log" 2>&1 &
   pid[$r]=$!
-  started+=("$r")
+  unset "reaped[$r]"
   echo "$r ${pid[$r]}" >>"$run_dir/pids"
+}
+for r in "${order[@]}"; do
+  start_node "$r"
+  started+=("$r")
 done
 if [ $dashboard -eq 1 ] && [ -x "$build/bin/mimic-dashboard" ] && [ -t 1 ]; then
-  # the dashboard owns the terminal (foreground); a watcher ends it when a node stops
-  (
-    while :; do
-      for r in "${started[@]}"; do
-        if ! kill -0 "${pid[$r]}" 2>/dev/null; then
-          sleep 1
-          [ -f "$run_dir/dashboard.pid" ] && kill -TERM "$(cat "$run_dir/dashboard.pid")" 2>/dev/null
-          exit 0
-        fi
-      done
-      sleep 0.2
-    done
-  ) &
-  watcher=$!
-  bash -c 'echo $$ >"$0"; exec "$@"' "$run_dir/dashboard.pid" "$build/bin/mimic-dashboard" "${common[@]}"
-  kill "$watcher" 2>/dev/null
-  wait "$watcher" 2>/dev/null
-  dashboard_quit=1
+  # the dashboard reads the terminal (a script has no job control: it stays in the terminal's
+  # foreground group) while this shell supervises the nodes
+  exec 3<&0
+  "$build/bin/mimic-dashboard" "${common[@]}" <&3 &
+  dash_pid=$!
+  echo "$dash_pid" >"$run_dir/dashboard.pid"
 elif [ $quiet -eq 0 ]; then
   logs=()
   for r in "${started[@]}"; do logs+=("$run_dir/$r.log"); done
@@ -193,26 +219,66 @@ elif [ $quiet -eq 0 ]; then
   tail_pid=$!
 fi
 
-# the run ends when the replayer ends (the trial is over), or any node dies, or on Ctrl-C (or
-# when the user quits the dashboard)
-while [ -z "${dashboard_quit:-}" ]; do
+# The run ends when the replayer ends by itself (the trial is over), the plant dies, a node dies once
+# too often (or at all with --no-respawn), the user quits the dashboard, or on Ctrl-C.
+ended=""
+while [ -z "$ended" ]; do
+  if [ -n "$dash_pid" ] && ! kill -0 "$dash_pid" 2>/dev/null; then ended="the dashboard was closed"; break; fi
   alive=0
   for r in "${started[@]}"; do
+    if [ -n "${due[$r]:-}" ]; then
+      # dead, waiting for its back-off to pass
+      alive=$((alive + 1))
+      if [ "$(now_ds)" -ge "${due[$r]}" ]; then
+        unset "due[$r]"
+        start_node "$r"
+        echo "launch: $r restarted (pid ${pid[$r]})" >&2
+      fi
+      continue
+    fi
     if kill -0 "${pid[$r]}" 2>/dev/null; then
       alive=$((alive + 1))
-    elif [ "$r" != "replayer" ]; then
-      echo "launch: $r stopped early (log: $run_dir/$r.log)" >&2
-      status=1
-      break 2
-    else
-      break 2
+      continue
     fi
+    wait "${pid[$r]}"
+    rc=$?
+    reaped[$r]=1
+    if [ "$r" = replayer ] && [ $rc -eq 0 ]; then ended="the trial is over"; break; fi
+    if [ "$r" = plant ]; then
+      echo "launch: the plant stopped (status $rc; log: $run_dir/plant.log): stopping the set" >&2
+      status=1; ended="the plant stopped"; break
+    fi
+    if [ $respawn -eq 0 ]; then
+      echo "launch: $r stopped early (status $rc; log: $run_dir/$r.log)" >&2
+      status=1; ended="$r stopped"; break
+    fi
+    # restarts of this node within the last 60 s
+    recent=""
+    n=0
+    for t in ${restarts_at[$r]:-}; do
+      if [ $((SECONDS - t)) -lt 60 ]; then recent+=" $t"; n=$((n + 1)); fi
+    done
+    if [ $n -ge "$max_restarts" ]; then
+      echo "launch: $r died $((n + 1)) times within 60 s (status $rc; log: $run_dir/$r.log): giving up, stopping the set" >&2
+      status=1; ended="$r died too often"; break
+    fi
+    restarts_at[$r]="$recent $SECONDS"
+    delay=$((5 << n))            # deciseconds: 0.5 s, 1 s, 2 s, then 4 s
+    [ $delay -le 40 ] || delay=40
+    due[$r]=$(($(now_ds) + delay))
+    echo "launch: $r died (status $rc; log: $run_dir/$r.log): restarting in $((delay / 10)).$((delay % 10)) s" >&2
+    alive=$((alive + 1))
   done
+  [ -n "$ended" ] && break
   [ $alive -gt 0 ] || break
-  sleep 0.2
+  sleep 0.1
 done
+if [ -n "$dash_pid" ] && kill -0 "$dash_pid" 2>/dev/null; then
+  sleep 1  # the dashboard's last view of the run
+  stop_dashboard
+fi
 stop_all
 collect
 [ -n "${tail_pid:-}" ] && kill "$tail_pid" 2>/dev/null
-echo "launch: done, status $status, logs in $run_dir"
+echo "launch: done (${ended:-all nodes stopped}), status $status, logs in $run_dir"
 exit $status
