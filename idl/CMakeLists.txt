@@ -24,5 +24,10 @@ add_custom_command(
 # Generated code is not ours to keep warning-free; mimic's own code includes it as a system header.
 set_source_files_properties(${generated} PROPERTIES COMPILE_OPTIONS "-w")
 add_library(mimic_idl STATIC ${generated})
-target_include_directories(mimic_idl SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen)
+target_include_directories(mimic_idl SYSTEM PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/gen> $<INSTALL_INTERFACE:include/mimic>)
 target_link_libraries(mimic_idl PUBLIC fastrtps fastcdr)
+set_target_properties(mimic_idl PROPERTIES EXPORT_NAME idl)
+# the generated headers, for code built against an installed mimic ("idl/<name>.h")
+set(generated_headers ${generated})
+list(FILTER generated_headers INCLUDE REGEX "\\.h$")
+install(FILES ${generated_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mimic/idl)

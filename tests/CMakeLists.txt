@@ -49,3 +49,9 @@ foreach(src ${benches})
     target_link_libraries(${name} PRIVATE mimic_core benchmark::benchmark)
   endif()
 endforeach()
+
+# The install tree and a project built against it (tests/install): needs the whole build installed.
+if(TARGET mimic_nodes AND TARGET mimic_sim)
+  add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(install PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+endif()

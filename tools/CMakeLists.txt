@@ -13,6 +13,7 @@ foreach(src ${tool_sources})
   add_executable(${exe} ${src})
   target_link_libraries(${exe} PRIVATE ${tool_libs})
   set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  install(TARGETS ${exe} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
 
 # The bundled default clip: the synthetic performer's trials, generated at build time.

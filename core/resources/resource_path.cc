@@ -7,19 +7,33 @@
 namespace mimic {
 namespace {
 
-// The only place the build-time source tree is named (core/CMakeLists.txt sets it for this file).
-#ifndef MIMIC_BUILD_SOURCE_DIR
-#error "MIMIC_BUILD_SOURCE_DIR must be defined for resource_path.cc"
+// The only place the build-time source tree and the configured install prefix are named
+// (core/CMakeLists.txt sets them for this file).
+#if !defined(MIMIC_BUILD_SOURCE_DIR) || !defined(MIMIC_INSTALL_RESOURCE_DIR)
+#error "MIMIC_BUILD_SOURCE_DIR and MIMIC_INSTALL_RESOURCE_DIR must be defined for resource_path.cc"
 #endif
 
-std::string InstalledRoot() {
+// Whether `root` holds DB's model, the one resource every mimic program needs.
+bool HoldsResources(const std::filesystem::path& root) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(root / "sim" / "db" / "db.urdf", ec);
+}
+
+// <prefix>/share/mimic for an executable at <prefix>/bin/<name>, or empty.
+std::string ExecutableRelativeRoot() {
   std::error_code ec;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec || !exe.has_parent_path()) return {};
   const std::filesystem::path bin = exe.parent_path();
   if (bin.filename() != "bin") return {};
   const std::filesystem::path share = bin.parent_path() / "share" / "mimic";
-  return std::filesystem::is_directory(share, ec) ? share.string() : std::string();
+  return HoldsResources(share) ? share.string() : std::string();
+}
+
+std::string FoundRoot() {
+  if (std::string root = ExecutableRelativeRoot(); !root.empty()) return root;
+  if (HoldsResources(MIMIC_BUILD_SOURCE_DIR)) return MIMIC_BUILD_SOURCE_DIR;
+  return MIMIC_INSTALL_RESOURCE_DIR;
 }
 
 }  // namespace
@@ -30,9 +44,8 @@ std::string ResourceRoot() {
     while (root.size() > 1 && root.back() == '/') root.pop_back();
     return root;
   }
-  static const std::string installed = InstalledRoot();
-  if (!installed.empty()) return installed;
-  return MIMIC_BUILD_SOURCE_DIR;
+  static const std::string found = FoundRoot();
+  return found;
 }
 
 std::string ResourcePath(std::string_view relative) {

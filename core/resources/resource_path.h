@@ -6,8 +6,10 @@
 /// The root, first match wins:
 ///   1. $MIMIC_RESOURCE_DIR, when set and not empty (an override; not checked for contents);
 ///   2. `<prefix>/share/mimic`, where the running executable is `<prefix>/bin/<name>` and that folder
-///      exists (an installed tree);
-///   3. the source tree this library was built from (a build tree).
+///      holds DB's model (an installed executable, wherever the tree was installed or moved);
+///   3. the source tree this library was built from, while it holds DB's model (a build tree);
+///   4. the share/mimic of the install prefix the library was configured with (a program of another
+///      project linked with an installed mimic), else that path as it is.
 
 #include <string>
 #include <string_view>
