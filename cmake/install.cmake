@@ -44,3 +44,20 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/cmake/mimicConfigVersion.cm
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/cmake/mimicConfig.cmake ${CMAKE_BINARY_DIR}/cmake/mimicConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mimic)
+
+# CPack: a Debian package of the install tree (tools/mimic package). Its run-time dependencies are
+# the Debian packages of the shared libraries the executables link (dpkg-shlibdeps), plus python3
+# with matplotlib for the report's plots.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME mimic)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "mimic developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+  "Optical motion capture to humanoid robot motion over DDS (Ude, Man, Riley, Atkeson)")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-matplotlib, python3-yaml")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "libeigen3-dev, libceres-dev, libfastrtps-dev, libmujoco-dev, libompl-dev")
+include(CPack)
