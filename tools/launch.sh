@@ -161,6 +161,38 @@ collect() {
   done
 }
 
+# clean_shm: what Fast DDS leaves in /dev/shm when a node dies without closing its participant (a
+# crash, kill -9), for this run's nodes only: their data-sharing segments (named after the writer's
+# GUID, whose bytes 4-5 are the low 16 bits of the writer's pid, little-endian), then the transport's
+# zombie ports and segments (those no live process holds: `fastdds shm clean`)
+clean_shm() {
+  local r p f removed=0
+  [ -d /dev/shm ] && [ -f "$run_dir/pids" ] || return 0
+  while read -r r p; do
+    kill -0 "$p" 2>/dev/null && continue
+    local tag
+    tag="$(printf '%02x.%02x' $((p & 255)) $(((p >> 8) & 255)))"
+    for f in /dev/shm/fast_datasharing_01.0f.??.??."$tag".*; do  # (vendor 01.0f: eProsima)
+      [ -e "$f" ] || continue
+      rm -f "$f" && removed=$((removed + 1))
+    done
+  done <"$run_dir/pids"
+  if command -v fastdds >/dev/null 2>&1; then fastdds shm clean >/dev/null 2>&1; fi
+  # the shared-memory transport's port files of this run's domain (ports 7400 + 250 domain + 0-249,
+  # as RTPS maps them), once no process maps them
+  local base=$((7400 + 250 * domain)) port name mapped
+  mapped="$(cat /proc/[0-9]*/maps 2>/dev/null | grep -o 'fastrtps_port[0-9]*' | sort -u)"
+  for f in /dev/shm/fastrtps_port* /dev/shm/sem.fastrtps_port*; do
+    [ -e "$f" ] || continue
+    name="$(basename "$f")"
+    port="${name#sem.}"; port="${port#fastrtps_port}"; port="${port%%[!0-9]*}"
+    [ -n "$port" ] && [ "$port" -ge $base ] && [ "$port" -lt $((base + 250)) ] || continue
+    echo "$mapped" | grep -qx "fastrtps_port$port" && continue
+    rm -f "$f" && removed=$((removed + 1))
+  done
+  [ $removed -eq 0 ] || echo "launch: removed $removed files the stopped nodes left in /dev/shm" >&2
+}
+
 stop_dashboard() {
   if [ -n "$dash_pid" ] && kill -0 "$dash_pid" 2>/dev/null; then
     kill -TERM "$dash_pid" 2>/dev/null
@@ -176,6 +208,7 @@ on_signal() {
   stop_all "$1"
   collect
   stop_dashboard
+  clean_shm
   exit $status
 }
 trap 'on_signal 3' INT
@@ -279,6 +312,7 @@ if [ -n "$dash_pid" ] && kill -0 "$dash_pid" 2>/dev/null; then
 fi
 stop_all
 collect
+clean_shm
 [ -n "${tail_pid:-}" ] && kill "$tail_pid" 2>/dev/null
 echo "launch: done (${ended:-all nodes stopped}), status $status, logs in $run_dir"
 exit $status

@@ -10,7 +10,8 @@
 #   - the plant's pid never changes (it is never restarted, and never stops because another died);
 #   - the plant's reference stays inside DB's position limits and moves within its velocity limits,
 #     and the limiter's tracking commands keep DB's acceleration limits (plant_state, joint_command);
-#   - Ctrl-C (SIGINT to the launcher's group) then stops the set cleanly (status 0);
+#   - Ctrl-C (SIGINT to the launcher's group) then stops the set cleanly (status 0), and the launcher
+#     removes what the killed nodes left in /dev/shm;
 # and a killed plant makes the launcher stop the set with status 1.
 #
 #   supervision_test.sh BUILD_DIR DOMAIN
@@ -100,6 +101,13 @@ wait "$launcher"; rc=$?; launcher=""
 [ $rc -eq 0 ] || { cat "$work/launch.out"; fail "the launcher exited $rc after Ctrl-C"; }
 grep -c "restarted (pid" "$work/launch.out" | grep -qx 3 || { cat "$work/launch.out"; fail "expected 3 restarts"; }
 kill -INT "$recorder"; wait "$recorder"; recorder=""
+# nothing the killed (and the stopped) nodes wrote stays in /dev/shm: their data-sharing segments
+while read -r r p; do
+  tag="$(printf '%02x.%02x' $((p & 255)) $(((p >> 8) & 255)))"
+  left="$(ls /dev/shm/fast_datasharing_01.0f.??.??."$tag".* 2>/dev/null | wc -l)"
+  [ "$left" -eq 0 ] || fail "$left data-sharing segments of $r (pid $p) left in /dev/shm"
+done <"$work/run/pids"
+echo "ok: no data-sharing segment of the run's nodes left in /dev/shm"
 
 # the recording, checked: tracking within 1 s of each restart, no limit violated
 "$bin/mimic-report" --in "$work/run.mrec" --out "$work/report" --plots=false >"$work/report.out" 2>&1 ||
