@@ -22,6 +22,8 @@
 #   --seconds S         stop after S seconds of replay (default: the whole trial)
 #   --loop              replay the trial in a loop (until Ctrl-C or --seconds)
 #   --transport T       shm (one host, default) or udp (across hosts)
+#   --peers LIST        with udp: discover by unicast to these hosts (comma-separated IPv4[:PORT], e.g.
+#                       every host of the set) instead of multicast; writes the run's QoS file
 #   --domain N          DDS domain id (default 0)
 #   --run-dir DIR       where the logs go (default runs/YYYYmmdd-HHMMSS)
 #   --build-dir DIR     where the executables are (default build)
@@ -41,7 +43,7 @@ set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${MIMIC_BUILD_DIR:-$root/build}"
 model="" trial="" joints="" seconds="" loop=0 transport="shm" domain=0 run_dir="" quiet=0 dashboard=0
-noise=0.2 occlusion=0.02 respawn=1 max_restarts=5
+noise=0.2 occlusion=0.02 respawn=1 max_restarts=5 peers=""
 declare -A extra=([ik]="" [limiter]="" [plant]="" [replayer]="")
 roles=()
 
@@ -57,6 +59,7 @@ while [ $# -gt 0 ]; do
     --seconds) seconds="${2:?--seconds needs a number}"; shift 2 ;;
     --loop) loop=1; shift ;;
     --transport) transport="${2:?}"; shift 2 ;;
+    --peers) peers="${2:?--peers needs a list of hosts}"; shift 2 ;;
     --domain) domain="${2:?}"; shift 2 ;;
     --run-dir) run_dir="${2:?}"; shift 2 ;;
     --build-dir) build="${2:?}"; shift 2 ;;
@@ -99,6 +102,13 @@ done
 [ -n "$run_dir" ] || run_dir="$root/runs/$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$run_dir" || die "cannot create $run_dir"
 
+if [ -n "$peers" ]; then
+  [ "$transport" = udp ] || die "--peers goes with --transport udp"
+  IFS=, read -r -a peer_list <<<"$peers"
+  /usr/bin/python3 "$root/tools/qos_with_peers.py" "${MIMIC_QOS_FILE:-$root/nodes/qos/mimic_qos.xml}" \
+    "$run_dir/mimic_qos.xml" "${peer_list[@]}" || die "--peers '$peers': see above"
+  export MIMIC_QOS_FILE="$run_dir/mimic_qos.xml"
+fi
 common=(--transport "$transport" --domain "$domain")
 declare -A args
 # real-time priorities (SCHED_FIFO; needs root, else the nodes say so and run normally): the PD loop

@@ -24,7 +24,8 @@ set(shell_tests
   "dashboard_tmux_test.sh|90|mimic-dashboard,mimic-plant,mimic-limiter,mimic-ik,mimic-replayer"
   "record_report_test.sh|91|mimic-record,mimic-report,mimic-plant,mimic-limiter,mimic-ik,mimic-replayer"
   "launch_test.sh|92|mimic-plant,mimic-limiter,mimic-ik,mimic-replayer,mimic-concat"
-  "supervision_test.sh|93|mimic-plant,mimic-limiter,mimic-ik,mimic-replayer,mimic-record,mimic-report")
+  "supervision_test.sh|93|mimic-plant,mimic-limiter,mimic-ik,mimic-replayer,mimic-record,mimic-report"
+  "multihost_test.sh|94|mimic-plant,mimic-limiter,mimic-ik,mimic-replayer,mimic-record,mimic-report")
 foreach(entry ${shell_tests})
   string(REPLACE "|" ";" fields "${entry}")
   list(GET fields 0 script)
