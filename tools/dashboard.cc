@@ -1,6 +1,6 @@
 // mimic-dashboard: a live terminal view of a running pipeline: topic rates and lost / out-of-order
-// samples, per-stage latency with a history, the solver, the limiter, the plant, and which nodes are
-// alive. Plain ANSI escapes; redraws on resize; 'q' quits. When stdout is not a terminal it prints one
+// samples, per-stage latency with a history, the solver, the limiter, the plant, the robot's fidelity
+// to the performer, the body poses rejected as bad, and which nodes are alive. Plain ANSI escapes; redraws on resize; 'q' quits. When stdout is not a terminal it prints one
 // summary line per second instead (for logs).
 #include <atomic>
 #include <cerrno>
@@ -15,6 +15,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include "core/fidelity/fidelity.h"
 #include "core/kinematics/kinematic_model.h"
 #include "nodes/clock.h"
 #include "nodes/endpoint.h"
@@ -134,19 +135,25 @@ class Terminal {
   termios saved_ = {};
 };
 
-std::vector<std::string> DbJointNames() {
+/// DB's joint names and its mocap joints (those fidelity compares); both empty when DB's model
+/// cannot be read (saturated joints are then shown by index, and there is no fidelity).
+std::pair<std::vector<std::string>, std::vector<int>> DbJoints() {
   std::vector<std::string> names;
+  std::vector<int> mocap;
   try {
     const mimic::KinematicModel db = mimic::KinematicModel::Db();
     for (const auto& j : db.joints()) names.push_back(j.name);
+    mocap = mimic::MocapJoints(db);
   } catch (const std::exception& e) {
-    std::cerr << "mimic-dashboard: joint names unavailable (" << e.what() << "): saturated joints shown by index\n";
+    std::cerr << "mimic-dashboard: DB's model unavailable (" << e.what()
+              << "): saturated joints shown by index, no fidelity\n";
   }
-  return names;
+  return {names, mocap};
 }
 
 int Run(const DashboardConfig& config) {
-  mt::DashboardModel model(config.window_s, DbJointNames(), mn::MonotonicNs());
+  auto [joint_names, mocap] = DbJoints();
+  mt::DashboardModel model(config.window_s, std::move(joint_names), mn::MonotonicNs(), std::move(mocap));
   mn::Participant participant(config.dds);
   mn::Reader<mn::MarkersTopic> markers(participant, [&](const auto& m, int64_t rx) { model.OnMarkers(m, rx); });
   mn::Reader<mn::BodyPoseTopic> poses(participant, [&](const auto& m, int64_t rx) { model.OnBodyPose(m, rx); });
@@ -213,10 +220,11 @@ int main(int argc, char** argv) {
   config.dds.name = "mimic-dashboard";
   mn::Flags flags("mimic-dashboard",
                   "Live terminal view of a running mimic pipeline: topic rates, lost and out-of-order samples, "
-                  "per-stage latency, solver, limiter, plant, live nodes. 'q' quits. When stdout is not a "
-                  "terminal, prints one summary line per second.");
+                  "per-stage latency, solver, limiter, plant, fidelity (robot vs performer), bad poses, live nodes. "
+                  "'q' quits. When stdout is not a terminal, prints one summary line per second.");
   flags.Double("refresh", &config.refresh_hz, "screen refreshes per second", 0.2, 30);
-  flags.Double("window", &config.window_s, "sliding window of the latency and solver statistics, s", 1, 600);
+  flags.Double("window", &config.window_s, "sliding window of the latency, solver and fidelity statistics, s", 1,
+               600);
   flags.Bool("ascii", &config.ascii, "ASCII sparklines (terminals without UTF-8)");
   flags.Bool("lines", &config.lines, "one summary line per second even on a terminal");
   flags.Double("duration", &config.duration, "stop after this long, s (0: at 'q', SIGINT or SIGTERM)", 0, 1e7);

@@ -10,6 +10,13 @@
 /// p99. The stage durations come from mimic/latency (the whole chain, per applied command); while no
 /// latency record arrives (no plant running) a stage is taken from the most downstream topic that
 /// carries it (joint_command, body_pose, markers), and the view says which.
+///
+/// Fidelity (DESIGN section 10), when the model is given the joints to compare: body poses (capture
+/// instant, angles) and plant states (tick, measured angles) go into a LiveFidelity
+/// (core/fidelity/live_fidelity.h) over the same window, from the first tick that applies a tracking
+/// command. And the body poses the limiter would reject, as seen on mimic/body_pose: a non-finite
+/// angle, a capture stamp not after the previous pose's, a jump (a compared joint moving more than
+/// kJumpTolerance from one pose to the next).
 /// Header-only (tools/*.cc are each an executable).
 
 #include <algorithm>
@@ -18,11 +25,13 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/fidelity/live_fidelity.h"
 #include "idl/body_pose.h"
 #include "idl/joint_command.h"
 #include "idl/latency_record.h"
@@ -293,6 +302,19 @@ struct DashboardView {
   } model;
   bool markers_valid = false;
   uint32_t markers_visible = 0, markers_total = 0;
+
+  struct FidelityView {
+    bool enabled = false;     ///< the model compares joints
+    LiveFidelityView live;    ///< the window's figures (rad, s)
+    std::string worst_name;   ///< name of live.worst_joint
+  } fidelity;
+
+  /// Body poses the limiter rejects or plans around, as seen on mimic/body_pose (since the start).
+  struct BadPoseView {
+    uint64_t non_finite = 0;    ///< a NaN or inf angle
+    uint64_t out_of_order = 0;  ///< capture stamp not after the previous pose's
+    uint64_t jumps = 0;         ///< a compared joint moved more than kJumpTolerance from the previous pose
+  } bad_poses;
 };
 
 /// The limiter's state for people: tracking, HOLDING or TRANSITION (JointCommand.status).
@@ -317,13 +339,26 @@ class DashboardModel {
  public:
   /// The window of the rates, ns.
   static constexpr int64_t kRateWindowNs = 2'000'000'000;
+  /// rad from one body pose to the next: a jump (the limiter's default jump tolerance).
+  static constexpr double kJumpTolerance = 0.25;
 
-  /// `window_s`: the sliding window of the latency and solver statistics; `joint_names`: names of the
-  /// joints in DB order (for saturated joints); `start_ns`: CLOCK_MONOTONIC at start.
-  DashboardModel(double window_s, std::vector<std::string> joint_names, int64_t start_ns)
-      : window_ns_(static_cast<int64_t>(window_s * 1e9)), joint_names_(std::move(joint_names)), start_ns_(start_ns) {
+  /// `window_s`: the sliding window of the latency, solver and fidelity statistics; `joint_names`:
+  /// names of the joints in DB order (for saturated joints); `start_ns`: CLOCK_MONOTONIC at start;
+  /// `fidelity_joints`: indices of the joints fidelity compares (DB's mocap joints), none: no fidelity.
+  DashboardModel(double window_s, std::vector<std::string> joint_names, int64_t start_ns,
+                 std::vector<int> fidelity_joints = {})
+      : window_ns_(static_cast<int64_t>(window_s * 1e9)),
+        joint_names_(std::move(joint_names)),
+        start_ns_(start_ns),
+        fidelity_joints_(std::move(fidelity_joints)),
+        previous_pose_(joint_names_.size(), 0.0) {
     for (auto& row : stage_windows_) {
       for (auto& w : row) w = TimedWindow(4096);
+    }
+    if (!fidelity_joints_.empty()) {
+      LiveFidelityConfig c;
+      c.window = std::max(window_s, c.bucket);
+      fidelity_ = std::make_unique<LiveFidelity>(fidelity_joints_, static_cast<int>(joint_names_.size()), c);
     }
   }
 
@@ -350,6 +385,9 @@ class DashboardModel {
     solve_.Add(rx_ns, static_cast<double>(p.solve_ns()));
     frames_skipped_ = p.frames_dropped();
     markers_used_ = p.markers_used();
+    if (p.status() != msg::POSE_FAILED && p.num_joints() == joint_names_.size() && !joint_names_.empty()) {
+      PoseForFidelity(p);
+    }
   }
   void OnJointCommand(const msg::JointCommand& c, int64_t rx_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -374,6 +412,11 @@ class DashboardModel {
     torque_saturations_ = s.torque_saturations();
     commands_clamped_ = s.commands_clamped();
     sim_time_ = s.sim_time();
+    // the robot's series from the first tick applying a tracking command (record_fidelity.h)
+    if (!plant_tracking_seen_) plant_tracking_seen_ = s.stamps().capture_ns() != 0 && !s.transition();
+    if (fidelity_ && plant_tracking_seen_ && s.num_joints() == joint_names_.size()) {
+      fidelity_->AddRobot(s.tick_ns(), std::span<const double>(s.position().data(), s.num_joints()));
+    }
   }
   void OnLatency(const msg::LatencyRecord& r, int64_t rx_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -505,6 +548,13 @@ class DashboardModel {
     v.plant.sim_time = sim_time_;
 
     v.model = {model_valid_, model_name_, model_markers_, model_seq_};
+    v.fidelity.enabled = fidelity_ != nullptr;
+    if (fidelity_) {
+      v.fidelity.live = fidelity_->View();
+      const int w = v.fidelity.live.worst_joint;
+      if (w >= 0 && w < static_cast<int>(joint_names_.size())) v.fidelity.worst_name = joint_names_[w];
+    }
+    v.bad_poses = bad_poses_;
     v.markers_valid = markers_valid_;
     v.markers_visible = markers_visible_;
     v.markers_total = markers_total_;
@@ -520,6 +570,35 @@ class DashboardModel {
     int alive = 0, matched = 0;
     bool ever_alive = false;
   };
+
+  // the pose's counts of bad poses, and its angles into the fidelity window
+  void PoseForFidelity(const msg::BodyPose& p) {
+    const size_t n = joint_names_.size();
+    const double* q = p.joint_angles().data();
+    for (size_t j = 0; j < n; ++j) {
+      if (!std::isfinite(q[j])) {
+        ++bad_poses_.non_finite;
+        return;
+      }
+    }
+    const int64_t t = p.stamps().capture_ns();
+    if (have_previous_pose_ && t <= previous_capture_ns_) {
+      ++bad_poses_.out_of_order;
+      return;
+    }
+    if (have_previous_pose_) {
+      for (int j : fidelity_joints_) {
+        if (std::abs(q[j] - previous_pose_[j]) > kJumpTolerance) {
+          ++bad_poses_.jumps;
+          break;
+        }
+      }
+    }
+    have_previous_pose_ = true;
+    previous_capture_ns_ = t;
+    std::copy_n(q, n, previous_pose_.begin());
+    if (fidelity_ && t != 0) fidelity_->AddPerformer(t, std::span<const double>(q, n));
+  }
 
   void Arrived(Stream stream, uint64_t seq, int64_t rx_ns) {
     StreamState& s = streams_[static_cast<int>(stream)];
@@ -581,6 +660,14 @@ class DashboardModel {
 
   bool markers_valid_ = false;
   uint32_t markers_visible_ = 0, markers_total_ = 0;
+
+  std::vector<int> fidelity_joints_;
+  std::unique_ptr<LiveFidelity> fidelity_;
+  bool plant_tracking_seen_ = false;
+  DashboardView::BadPoseView bad_poses_;
+  std::vector<double> previous_pose_;  // (joints) the previous pose that was not bad
+  int64_t previous_capture_ns_ = 0;
+  bool have_previous_pose_ = false;
 };
 
 }  // namespace mimic::tools

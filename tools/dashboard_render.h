@@ -93,6 +93,22 @@ inline double Deg(double rad) { return rad * 180.0 / M_PI; }
 
 }  // namespace render_detail
 
+/// The fidelity line: the robot against the performer over the window (lag 0, best lag, the lag, the
+/// worst joint), or "--" before both have arrived.
+inline std::string FidelityLine(const DashboardView& v) {
+  using render_detail::Deg;
+  using render_detail::Fmt;
+  const auto& f = v.fidelity;
+  if (!f.enabled) return "fidelity off (no joint model)";
+  const auto& l = f.live;
+  if (!l.valid) return "fidelity robot vs performer: -- (needs mimic/body_pose and mimic/plant_state)";
+  return Fmt("fidelity robot vs performer, last %.0f s: lag 0 RMS %.2f deg max %.1f | best lag %.0f ms%s RMS %.2f deg "
+             "max %.1f | worst %s %.1f deg | %lld ticks",
+             l.window, Deg(l.rms_zero), Deg(l.max_zero), l.lag * 1e3, l.best_at_limit ? " (limit)" : "",
+             Deg(l.rms_best), Deg(l.max_best), f.worst_name.c_str(), Deg(l.worst_rms),
+             static_cast<long long>(l.compared));
+}
+
 /// The dashboard screen: one string per row (no escapes, at most opts.cols columns, at most opts.rows).
 inline std::vector<std::string> RenderScreen(const DashboardView& v, const RenderOptions& opts) {
   using render_detail::Count;
@@ -179,6 +195,11 @@ inline std::vector<std::string> RenderScreen(const DashboardView& v, const Rende
                       Num(pl.valid, pl.sim_time, 1, 1).c_str()));
   lines.push_back(Fmt("markers  %s visible", v.markers_valid ? Fmt("%u/%u", v.markers_visible, v.markers_total).c_str()
                                                              : "--"));
+  lines.push_back(FidelityLine(v));
+  lines.push_back(Fmt("poses    rejected as bad: non-finite %s | out-of-order stamp %s | jumps > %.2f rad %s",
+                      ik.valid ? Count(v.bad_poses.non_finite, 1).c_str() : "--",
+                      ik.valid ? Count(v.bad_poses.out_of_order, 1).c_str() : "--", DashboardModel::kJumpTolerance,
+                      ik.valid ? Count(v.bad_poses.jumps, 1).c_str() : "--"));
 
   for (auto& l : lines) l = FitWidth(l, cols);
   if (lines.size() > static_cast<size_t>(std::max(opts.rows, 1))) lines.resize(static_cast<size_t>(opts.rows));
@@ -211,6 +232,16 @@ inline std::string SummaryLine(const DashboardView& v) {
   line += Fmt(" | plant err %s deg miss %llu",
               Num(v.plant.tracking_error_rms.valid, render_detail::Deg(v.plant.tracking_error_rms.p50), 1, 3).c_str(),
               static_cast<unsigned long long>(v.plant.missed_deadlines));
+  if (v.fidelity.enabled && v.fidelity.live.valid) {
+    const auto& l = v.fidelity.live;
+    line += Fmt(" | fidelity rms0 %.2f deg lag %.0f ms rms %.2f deg worst %s", render_detail::Deg(l.rms_zero),
+                l.lag * 1e3, render_detail::Deg(l.rms_best), v.fidelity.worst_name.c_str());
+  } else {
+    line += " | fidelity --";
+  }
+  line += Fmt(" | bad poses %llu/%llu/%llu", static_cast<unsigned long long>(v.bad_poses.non_finite),
+              static_cast<unsigned long long>(v.bad_poses.out_of_order),
+              static_cast<unsigned long long>(v.bad_poses.jumps));
   line += " | nodes";
   for (const auto& n : v.nodes) line += Fmt(" %s:%s", n.name, NodeStateText(n.state));
   return line;

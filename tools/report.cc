@@ -1,8 +1,12 @@
 // mimic-report: turns a recording of mimic-record into a report: CSV tables of every recorded topic,
-// PNG plots (latency CDF and time series per stage, per-frame marker residual as in the paper's Fig. 4,
-// solver iterations per frame as in Fig. 5, joint targets vs plant angles) and one index.html showing
-// them. The plots are drawn by tools/report_plots.py with python3-matplotlib. --info only describes the
-// recording (sessions, topics, counts, a truncated tail).
+// the fidelity figures (tools/record_fidelity.h: the robot against the performer per joint, at lag 0
+// and at the best lag, and the marker error of the robot's posture), PNG plots (latency CDF and time
+// series per stage, per-frame marker residual as in the paper's Fig. 4, solver iterations per frame as
+// in Fig. 5, joint targets vs plant angles, performer vs robot per joint and the error CDF) and one
+// index.html showing them. The plots are drawn by tools/report_plots.py with python3-matplotlib.
+// --info only describes the recording (sessions, topics, counts, a truncated tail).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -10,6 +14,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <sys/wait.h>
@@ -18,6 +23,7 @@
 #include "core/kinematics/kinematic_model.h"
 #include "nodes/flags.h"
 #include "tools/dashboard_model.h"
+#include "tools/record_fidelity.h"
 #include "tools/record_format.h"
 #include "tools/record_topics.h"
 #include "core/resources/resource_path.h"
@@ -39,10 +45,13 @@ struct ReportConfig {
   std::string python = "/usr/bin/python3";  ///< Debian's python3 with python3-matplotlib
   std::string script = mimic::ResourcePath("tools/report_plots.py");
   std::string title;     ///< page title; empty: the recording's file name
+  std::string model;     ///< performer model for the marker error; empty: the recording's mimic/model
+  mimic::FidelityOptions fidelity;  ///< lag search of the fidelity figures
 
   void Validate() const {
     if (in.empty()) throw std::invalid_argument("--in: the recording is required");
     if (!info && out.empty()) throw std::invalid_argument("--out: the report folder is required (or --info)");
+    fidelity.Validate();
   }
 };
 
@@ -200,8 +209,8 @@ void Table<mn::JointCommandTopic>::Row(const msg::JointCommand& c) {
 
 template <>
 void Table<mn::PlantStateTopic>::Header() {
-  out_ << "session,t_s,seq,tick_ns,wake_ns,sim_time,command_seq,source_seq,holding,transition,transitions,"
-          "tracking_error_rms,"
+  out_ << "session,t_s,seq,tick_ns,wake_ns,sim_time,command_seq,source_seq,command_capture_ns,holding,transition,"
+          "transitions,tracking_error_rms,"
           "missed_deadlines,torque_saturations,commands_received,commands_clamped";
   JointColumns("position_");
   JointColumns("reference_");
@@ -210,7 +219,7 @@ void Table<mn::PlantStateTopic>::Header() {
 template <>
 void Table<mn::PlantStateTopic>::Row(const msg::PlantState& s) {
   out_ << s.seq() << ',' << s.tick_ns() << ',' << s.wake_ns() << ',' << s.sim_time() << ',' << s.command_seq() << ','
-       << s.source_seq() << ',' << (s.holding() ? 1 : 0) << ',' << (s.transition() ? 1 : 0) << ','
+       << s.source_seq() << ',' << s.stamps().capture_ns() << ',' << (s.holding() ? 1 : 0) << ',' << (s.transition() ? 1 : 0) << ','
        << s.transitions() << ',' << s.tracking_error_rms() << ','
        << s.missed_deadlines() << ',' << s.torque_saturations() << ',' << s.commands_received() << ','
        << s.commands_clamped();
@@ -323,6 +332,94 @@ void PrintInfo(const std::string& path, const Contents& c) {
   if (c.undecodable) std::printf("  %llu samples could not be decoded\n", static_cast<unsigned long long>(c.undecodable));
 }
 
+/// `values` sorted, at `n` + 1 evenly spaced quantiles (0 to 1), nearest rank.
+std::vector<double> Quantiles(std::vector<double> values, int n) {
+  std::sort(values.begin(), values.end());
+  std::vector<double> q;
+  for (int i = 0; i <= n && !values.empty(); ++i) {
+    const size_t k = static_cast<size_t>(std::llround(static_cast<double>(i) / n * (values.size() - 1)));
+    q.push_back(values[k]);
+  }
+  return q;
+}
+
+/// The fidelity figures of the recording into out/fidelity.json (with "available": false and the
+/// reason when they cannot be computed), fidelity_lag.csv (RMS against the lag) and fidelity_cdf.csv
+/// (quantiles of the per-sample joint error and of the per-frame marker error). Returns the lines
+/// for the summary.
+std::vector<std::string> WriteFidelity(const ReportConfig& config, const mimic::KinematicModel& db) {
+  constexpr double kDeg = 180.0 / M_PI;
+  std::ofstream json(config.out + "/fidelity.json");
+  json.precision(9);
+  mt::RecordedFidelity f;
+  try {
+    const mt::RecordedFidelityInput in = mt::ReadFidelityInput(config.in, db.num_joints());
+    std::optional<mimic::PerformerModel> model;
+    std::string model_problem;
+    try {
+      model = mt::FidelityModel(in, config.model);
+    } catch (const mimic::PerformerModelError& e) {
+      model_problem = e.what();
+    }
+    f = mt::AnalyseFidelity(db, in, model, config.fidelity);
+    if (!model_problem.empty()) f.markers_missing = model_problem;
+  } catch (const mimic::FidelityError& e) {
+    json << "{\"available\": false, \"reason\": " << JsonString(e.what()) << "}\n";
+    return {std::string("not computed: ") + e.what()};
+  }
+  const mimic::FidelityReport& r = f.joints;
+  const std::vector<std::string> lines = mt::RecordedFidelityText(f);
+  json << "{\n  \"available\": true,\n  \"rms0_deg\": " << r.at_zero.overall.rms * kDeg
+       << ",\n  \"max0_deg\": " << r.at_zero.overall.max * kDeg << ",\n  \"lag_ms\": " << r.at_best.lag * 1e3
+       << ",\n  \"rms_best_deg\": " << r.at_best.overall.rms * kDeg
+       << ",\n  \"max_best_deg\": " << r.at_best.overall.max * kDeg
+       << ",\n  \"best_at_limit\": " << (r.best_at_limit ? "true" : "false") << ",\n  \"compared\": " << r.compared
+       << ",\n  \"first_ns\": " << r.first_ns << ",\n  \"last_ns\": " << r.last_ns
+       << ",\n  \"lag_max_ms\": " << r.options.lag_max * 1e3 << ",\n  \"joints\": [";
+  for (size_t i = 0; i < r.joints.size(); ++i) {
+    json << (i ? ",\n" : "\n") << "    {\"name\": " << JsonString(r.joint_names[i])
+         << ", \"rms0_deg\": " << r.at_zero.joints[i].rms * kDeg << ", \"max0_deg\": " << r.at_zero.joints[i].max * kDeg
+         << ", \"rms_best_deg\": " << r.at_best.joints[i].rms * kDeg
+         << ", \"max_best_deg\": " << r.at_best.joints[i].max * kDeg << "}";
+  }
+  json << "\n  ],\n  \"markers\": ";
+  if (f.markers_zero && f.markers_zero->frames > 0) {
+    json << "{\"frames\": " << f.markers_zero->frames << ", \"median0_mm\": " << f.markers_zero->median * 1e3
+         << ", \"p95_0_mm\": " << f.markers_zero->p95 * 1e3 << ", \"max0_mm\": " << f.markers_zero->max * 1e3
+         << ", \"median_best_mm\": " << f.markers_best->median * 1e3
+         << ", \"p95_best_mm\": " << f.markers_best->p95 * 1e3
+         << ", \"ik_median_mm\": " << f.markers_zero->ik_median * 1e3 << "}";
+  } else {
+    json << "null,\n  \"markers_missing\": " << JsonString(f.markers_missing);
+  }
+  json << ",\n  \"lines\": [";
+  for (size_t i = 0; i < lines.size(); ++i) json << (i ? ", " : "") << JsonString(lines[i]);
+  json << "]\n}\n";
+
+  std::ofstream lag(config.out + "/fidelity_lag.csv");
+  lag << "lag_ms,rms_deg\n";
+  for (size_t i = 0; i < r.lags.size(); ++i) lag << r.lags[i] * 1e3 << ',' << r.rms_by_lag[i] * kDeg << '\n';
+
+  // quantiles: the per-sample RMS over the joints (deg), the per-frame marker error (mm)
+  constexpr int kQuantiles = 200;
+  const std::vector<double> e0 = Quantiles(f.errors_zero.rms, kQuantiles);
+  const std::vector<double> eb = Quantiles(f.errors_best.rms, kQuantiles);
+  std::vector<double> m0, mb;
+  if (f.markers_zero && f.markers_zero->frames > 0) {
+    m0 = Quantiles(f.markers_zero->per_frame, kQuantiles);
+    mb = Quantiles(f.markers_best->per_frame, kQuantiles);
+  }
+  std::ofstream cdf(config.out + "/fidelity_cdf.csv");
+  cdf << "quantile,joint_rms_lag0_deg,joint_rms_best_deg,marker_lag0_mm,marker_best_mm\n";
+  for (int i = 0; i <= kQuantiles; ++i) {
+    cdf << static_cast<double>(i) / kQuantiles << ',' << e0[i] * kDeg << ',' << eb[i] * kDeg << ',';
+    if (!m0.empty()) cdf << m0[i] * 1e3 << ',' << mb[i] * 1e3;
+    else cdf << ',';
+    cdf << '\n';
+  }
+  return lines;
+}
+
 int RunPlots(const ReportConfig& config, const std::string& out_dir) {
   std::vector<std::string> args = {config.python, config.script, "--dir", out_dir, "--joints", config.joints};
   if (!config.title.empty()) {
@@ -401,6 +498,7 @@ int Run(const ReportConfig& config) {
 
   std::printf("mimic-report: %s: %zu sessions, %.1f s; CSV files in %s\n", config.in.c_str(), c.sessions.size(),
               static_cast<double>(c.last_ns - c.first_ns) * 1e-9, config.out.c_str());
+  for (const std::string& line : WriteFidelity(config, db)) std::printf("mimic-report: fidelity: %s\n", line.c_str());
   if (c.ignored_bytes > 0) {
     std::printf("mimic-report: ignored %llu bytes of a partial last record\n",
                 static_cast<unsigned long long>(c.ignored_bytes));
@@ -420,9 +518,10 @@ int Run(const ReportConfig& config) {
 int main(int argc, char** argv) {
   ReportConfig config;
   mn::Flags flags("mimic-report",
-                  "Turns a mimic-record recording into CSV tables, PNG plots (latency CDF and time series per "
-                  "stage, marker residual and solver iterations per frame, joint targets vs plant angles) and an "
-                  "index.html; --info describes the recording.");
+                  "Turns a mimic-record recording into CSV tables, the fidelity figures (robot vs performer per "
+                  "joint at lag 0 and the best lag, marker error of the robot's posture), PNG plots (latency CDF and "
+                  "time series per stage, marker residual and solver iterations per frame, joint targets vs plant "
+                  "angles, performer vs robot, the error CDF) and an index.html; --info describes the recording.");
   flags.String("in", &config.in, "recording written by mimic-record");
   flags.String("out", &config.out, "folder for the report (created)");
   flags.String("joints", &config.joints, "joints to plot, comma-separated DB names");
@@ -431,6 +530,9 @@ int main(int argc, char** argv) {
   flags.String("python", &config.python, "python3 with matplotlib (Debian's python3-matplotlib)");
   flags.String("script", &config.script, "the plotting script");
   flags.String("title", &config.title, "title of the page (default: the recording's file name)");
+  flags.String("model", &config.model,
+               "performer model for the marker error of the robot's posture (default: the recording's mimic/model)");
+  flags.Double("lag-max", &config.fidelity.lag_max, "fidelity: the largest lag searched, s", 0, 10);
   try {
     if (flags.Parse(argc, argv) == mn::Flags::kHelp) return 0;
     config.Validate();

@@ -9,7 +9,13 @@ Reads REPORT_DIR/{markers,body_pose,joint_command,plant_state,latency}.csv and s
   residual.png        median marker residual per frame (the paper's Fig. 4) and its histogram
   iterations.png      solver iterations per frame (the paper's Fig. 5) and their histogram
   joints.png          joint targets (mimic/joint_command) against the plant's angles (mimic/plant_state)
-  index.html          the figures, with tables of the recording, the latency percentiles and the solver
+  fidelity_joints.png the performer (mimic/body_pose, on its capture clock) against the robot
+                      (mimic/plant_state, on its tick clock) per joint over time
+  fidelity_cdf.png    the CDF of the robot's joint error (RMS over the mocap joints per PD tick) at lag 0
+                      and at the best lag, the RMS against the lag, and the CDF of the marker error of the
+                      robot's posture (from fidelity.json, fidelity_lag.csv, fidelity_cdf.csv: mimic-report)
+  index.html          the figures, with tables of the recording, the fidelity figures, the latency
+                      percentiles and the solver
 A plot whose topic is not in the recording is left out and the page says so.
 Needs Debian's python3-matplotlib (and python3-numpy, which it depends on); run with /usr/bin/python3.
 """
@@ -232,6 +238,81 @@ def plot_joints(cmd, plant, joints, path):
     plt.close(fig)
 
 
+def plot_fidelity_joints(pose, plant, fid, joints, path):
+    """The performer's angle (body poses at their capture instant) and the robot's (plant states at their
+    tick), and the performer delayed by the best lag, over the span the figures were computed on."""
+    t0 = fid["first_ns"]
+    lag_ns = fid["lag_ms"] * 1e6
+    fig, axes = plt.subplots(len(joints), 1, figsize=(10, 2.2 * len(joints) + 0.6), sharex=True, squeeze=False)
+    by_name = {j["name"]: j for j in fid["joints"]}
+    pmask = (pose["status"] != POSE_FAILED) & (pose["capture_ns"] > 0)
+    tp = (pose["capture_ns"][pmask] - t0) * 1e-9
+    tr = (plant["tick_ns"] - t0) * 1e-9
+    span = (tr >= -fid["lag_max_ms"] * 1e-3) & (tr <= (fid["last_ns"] - t0) * 1e-9)
+    for ax, j in zip(axes[:, 0], joints):
+        if f"angle_{j}" in pose:
+            ax.plot(tp, np.degrees(pose[f"angle_{j}"][pmask]), "-", linewidth=1.0, color="tab:blue",
+                    label="performer (ik body pose)")
+            ax.plot(tp + lag_ns * 1e-9, np.degrees(pose[f"angle_{j}"][pmask]), ":", linewidth=0.9, color="tab:green",
+                    label=f"performer {fid['lag_ms']:.0f} ms later (best lag)")
+        if f"position_{j}" in plant:
+            ax.plot(tr[span], np.degrees(plant[f"position_{j}"][span]), "-", linewidth=1.0, color="tab:orange",
+                    label="robot (plant state)")
+        title = j
+        if j in by_name:
+            f = by_name[j]
+            title += (f": RMS {f['rms0_deg']:.1f} deg at lag 0, {f['rms_best_deg']:.1f} deg at the best lag "
+                      f"(max {f['max0_deg']:.0f} / {f['max_best_deg']:.0f})")
+        else:
+            title += " (not a mocap joint: not in the figures)"
+        ax.set_title(title, fontsize=8, loc="left")
+        ax.set_ylabel("deg", fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("capture clock, s from the first sample compared")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_fidelity_cdf(fid, lag, cdf, path):
+    panels = 3 if cdf is not None and not np.all(np.isnan(cdf["marker_lag0_mm"])) else 2
+    fig, axes = plt.subplots(1, panels, figsize=(4.2 * panels, 4))
+    ax = axes[0]
+    q = cdf["quantile"]
+    ax.plot(cdf["joint_rms_lag0_deg"], q, "-", color="tab:red", label=f"lag 0 (RMS {fid['rms0_deg']:.2f} deg)")
+    ax.plot(cdf["joint_rms_best_deg"], q, "-", color="tab:green",
+            label=f"best lag {fid['lag_ms']:.1f} ms (RMS {fid['rms_best_deg']:.2f} deg)")
+    ax.set_xlabel("robot - performer, RMS over the mocap joints per tick, deg")
+    ax.set_ylabel("fraction of PD ticks")
+    ax.set_title("Joint error: cumulative distribution", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+    ax = axes[1]
+    ax.plot(lag["lag_ms"], lag["rms_deg"], "-", color="tab:blue")
+    ax.axvline(fid["lag_ms"], color="tab:green", linestyle=":")
+    ax.set_xlabel("lag, ms (robot compared with the performer that much earlier)")
+    ax.set_ylabel("RMS, deg")
+    ax.set_title(f"RMS against the lag: best {fid['lag_ms']:.1f} ms", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    if panels == 3:
+        ax = axes[2]
+        m = fid["markers"]
+        ax.plot(cdf["marker_lag0_mm"], q, "-", color="tab:red", label=f"lag 0 (median {m['median0_mm']:.1f} mm)")
+        ax.plot(cdf["marker_best_mm"], q, "-", color="tab:green",
+                label=f"best lag (median {m['median_best_mm']:.1f} mm)")
+        ax.axvline(m["ik_median_mm"], color="gray", linestyle=":", label=f"ik residual {m['ik_median_mm']:.2f} mm")
+        ax.set_xscale("log")
+        ax.set_xlabel("per-frame median marker error of the robot's posture, mm")
+        ax.set_ylabel("fraction of frames")
+        ax.set_title("Marker error: cumulative distribution", fontsize=9)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def table(rows, header):
     out = ["<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr>"]
     for r in rows:
@@ -284,6 +365,25 @@ def main():
                         + ", ".join(joints) + "."))
     else:
         missing.append("joints: neither mimic/joint_command nor mimic/plant_state in the recording")
+
+    fid = None
+    fid_path = os.path.join(d, "fidelity.json")
+    if os.path.exists(fid_path):
+        with open(fid_path) as f:
+            fid = json.load(f)
+    if fid is not None and fid.get("available"):
+        if pose is not None and plant is not None:
+            plot_fidelity_joints(pose, plant, fid, joints, os.path.join(d, "fidelity_joints.png"))
+            figures.insert(0, ("fidelity_joints.png", "The performer (ik body poses, at their capture instant) against "
+                               "the robot (the plant's measured angles, at their PD tick) and the performer delayed "
+                               "by the best lag: " + ", ".join(joints) + "."))
+        plot_fidelity_cdf(fid, read_csv(os.path.join(d, "fidelity_lag.csv")),
+                          read_csv(os.path.join(d, "fidelity_cdf.csv")), os.path.join(d, "fidelity_cdf.png"))
+        figures.insert(1, ("fidelity_cdf.png", "Fidelity: the robot's joint error per PD tick (RMS over the mocap "
+                           "joints) at lag 0 and at the best lag, the RMS against the lag, and the marker error of "
+                           "the robot's posture per frame."))
+    else:
+        missing.append("fidelity: " + (fid.get("reason", "no fidelity.json") if fid else "no fidelity.json"))
 
     # tables for the page
     sessions = [(i, s["start"], s["host"], f'{s["domain"]} {s["transport"]}', s["command"])
@@ -351,6 +451,29 @@ def main():
                      "while writing it).")
     parts.append("</p><p>Timestamps are CLOCK_MONOTONIC of the hosts that took them: across hosts the latency "
                  "figures need synchronised clocks (PTP/chrony).</p>")
+    if fid is not None and fid.get("available"):
+        rows = [("lag 0: RMS / max, deg", f"{fid['rms0_deg']:.2f} / {fid['max0_deg']:.1f}"),
+                ("best lag, ms (the delay a viewer sees)",
+                 f"{fid['lag_ms']:.1f}" + (" (the end of the search)" if fid["best_at_limit"] else "")),
+                ("at the best lag: RMS / max, deg", f"{fid['rms_best_deg']:.2f} / {fid['max_best_deg']:.1f}"),
+                ("PD ticks compared", fid["compared"])]
+        m = fid.get("markers")
+        if m:
+            rows.append(("marker error of the robot's posture, per-frame median, median / p95, mm: lag 0",
+                         f"{m['median0_mm']:.1f} / {m['p95_0_mm']:.1f}"))
+            rows.append(("... at the best lag", f"{m['median_best_mm']:.1f} / {m['p95_best_mm']:.1f}"))
+            rows.append(("the ik's own residual, median, mm", f"{m['ik_median_mm']:.2f}"))
+        else:
+            rows.append(("marker error", "not computed: " + fid.get("markers_missing", "")))
+        worst = sorted(fid["joints"], key=lambda j: -j["rms_best_deg"])
+        joint_rows = [(j["name"], f"{j['rms0_deg']:.2f}", f"{j['max0_deg']:.1f}", f"{j['rms_best_deg']:.2f}",
+                       f"{j['max_best_deg']:.1f}") for j in worst]
+        parts += ["<h2>Fidelity: the robot against the performer</h2>",
+                  "<p>The plant's measured joint angles against the ik's body poses on the capture clock, over the "
+                  "mocap joints; the best lag minimises the RMS (robot compared with the performer that much "
+                  "earlier).</p>", table(rows, ["", ""]),
+                  table(joint_rows, ["joint (worst first)", "RMS lag 0, deg", "max lag 0, deg", "RMS best lag, deg",
+                                     "max best lag, deg"])]
     parts += ["<h2>Sessions</h2>", table(sessions, ["#", "started", "host", "domain", "command"]),
               "<h2>Topics</h2>", table(topics, ["topic", "type", "samples", "gaps in seq", "CSV"])]
     if lat_rows:

@@ -22,7 +22,7 @@ endif()
 # Shell tests and their domains; each names the executables it needs in <build>/bin.
 set(shell_tests
   "dashboard_tmux_test.sh|90|mimic-dashboard,mimic-plant,mimic-limiter,mimic-ik,mimic-replayer"
-  "record_report_test.sh|91|mimic-record,mimic-report,mimic-plant,mimic-limiter,mimic-ik,mimic-replayer"
+  "record_report_test.sh|91|mimic-record,mimic-report,mimic-fidelity,mimic-plant,mimic-limiter,mimic-ik,mimic-replayer"
   "launch_test.sh|92|mimic-plant,mimic-limiter,mimic-ik,mimic-replayer,mimic-concat")
 foreach(entry ${shell_tests})
   string(REPLACE "|" ";" fields "${entry}")

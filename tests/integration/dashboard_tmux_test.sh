@@ -70,6 +70,7 @@ all_filled() {
   screen | grep -q -- '--' && return 1
   shows "nodes:  replayer alive.*  ik alive.*  limiter alive.*  plant alive" || return 1
   shows "limiter  tracking" || return 1
+  shows "fidelity robot vs performer, last [0-9]* s: lag 0 RMS [0-9.]* deg" || return 1
   for s in "${streams[@]}"; do rate_above_zero "$s" || return 1; done
   # every stage's row takes its numbers from mimic/latency (the whole chain)
   [ "$(screen | grep -cE '^(capture->publish|publish->ik start|ik solve|ik done->limiter done|limiter->plant receive|receive->PD apply|end to end) .* latency ')" -eq 7 ]

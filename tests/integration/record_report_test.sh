@@ -6,7 +6,11 @@
 #      whole record, and says how many bytes it ignored;
 #   2. --append cuts the partial record off and adds a second session;
 #   3. the report writes the CSV tables, every plot and an index.html that shows them, with the
-#      samples of both sessions.
+#      samples of both sessions;
+#   4. the report's fidelity figures (robot vs performer at lag 0 and at the best lag, the marker error
+#      of the robot's posture) are in its summary, its page and fidelity.json, agree with mimic-fidelity
+#      on the same recording, and with the RMS recomputed here from the report's own CSV tables
+#      (numpy, independent of core/fidelity).
 #
 #   record_report_test.sh BUILD_DIR DOMAIN
 set -uo pipefail
@@ -20,7 +24,7 @@ timeout_s=60  # bound on each wait for the pipeline or the recorder to reach a s
 work="$(mktemp -d /tmp/mimic-record-test.XXXXXX)"
 # shellcheck source=pipeline_processes.sh
 source "$(dirname "${BASH_SOURCE[0]}")/pipeline_processes.sh"
-check_executables record report plant limiter ik replayer
+check_executables record report fidelity plant limiter ik replayer
 [ -x /usr/bin/python3 ] && /usr/bin/python3 -c "import matplotlib" 2>/dev/null ||
   { echo "FAIL: /usr/bin/python3 with matplotlib (Debian python3-matplotlib) is needed"; exit 1; }
 
@@ -90,7 +94,7 @@ stop_pipeline
 cat "$work/report.log"
 page="$work/report/index.html"
 [ -f "$page" ] || fail "no index.html"
-for png in latency_cdf latency_series residual iterations joints; do
+for png in latency_cdf latency_series residual iterations joints fidelity_joints fidelity_cdf; do
   f="$work/report/$png.png"
   [ -s "$f" ] || fail "no $png.png"
   [ "$(head -c 8 "$f" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] || fail "$png.png is not a PNG"
@@ -119,5 +123,74 @@ assert "position_l_elbow" in plant[0] and "reference_r_knee" in plant[0], "joint
 print(f"tables: {len(lat)} latency records, {len(plant)} plant states")
 EOF
 echo "ok: report with every plot and the page"
+
+# 4. the fidelity figures
+grep -q "mimic-report: fidelity: lag 0: RMS [0-9.]* deg, max [0-9.]* deg" "$work/report.log" ||
+  fail "no fidelity figures in the report's summary"
+grep -q "mimic-report: fidelity: best lag [0-9.]* ms" "$work/report.log" || fail "no best lag in the report's summary"
+grep -q "mimic-report: fidelity: marker error of the robot's posture" "$work/report.log" ||
+  fail "no marker error in the report's summary"
+grep -q "Fidelity: the robot against the performer" "$page" || fail "no fidelity table on the page"
+"$bin/mimic-fidelity" --in "$rec" --joints-out "$work/joints.csv" >"$work/fidelity.txt" 2>&1 ||
+  fail "mimic-fidelity: $(cat "$work/fidelity.txt")"
+cat "$work/fidelity.txt"
+/usr/bin/python3 - "$work/report" "$work/fidelity.txt" "$work/joints.csv" <<'EOF' || fail "fidelity figures"
+import csv, json, re, sys
+import numpy as np
+d, tool, joints_csv = sys.argv[1:4]
+fid = json.load(open(f"{d}/fidelity.json"))
+assert fid["available"], fid
+line = [l for l in open(tool) if l.startswith("fidelity:")][-1]
+num = lambda name: float(re.search(name + r" ([-0-9.naif]+)", line).group(1))
+# mimic-fidelity and mimic-report read the recording alike
+assert abs(num("rms0") - fid["rms0_deg"]) < 1e-3, (line, fid["rms0_deg"])
+assert abs(num("lag") - fid["lag_ms"]) < 0.1, (line, fid["lag_ms"])
+assert abs(num("rms_best") - fid["rms_best_deg"]) < 1e-3
+assert fid["markers"] is not None, fid.get("markers_missing")
+m = fid["markers"]
+assert abs(num("marker_median0") - m["median0_mm"]) < 0.01
+assert 0 < m["median0_mm"] < 500 and m["ik_median_mm"] > 0, m
+assert 0 <= fid["lag_ms"] <= fid["lag_max_ms"] and fid["rms_best_deg"] <= fid["rms0_deg"] + 1e-9, fid
+assert len(fid["joints"]) == 22, len(fid["joints"])
+
+# the RMS recomputed from the CSV tables: the performer (body poses, capture clock) interpolated
+# linearly at the robot's ticks from its first tracking tick, over the ticks fidelity.h compares
+def table(name):
+    with open(f"{d}/{name}.csv", newline="") as f:
+        return list(csv.DictReader(f))
+poses = [r for r in table("body_pose") if r["status"] != "3" and r["capture_ns"] not in ("", "0")]
+t_p, idx = np.unique(np.array([int(r["capture_ns"]) for r in poses]), return_index=True)
+names = [j["name"] for j in fid["joints"]]
+q_p = {n: np.array([float(poses[i]["angle_" + n]) for i in idx]) for n in names}
+plant = table("plant_state")
+first = next(k for k, r in enumerate(plant) if r["command_capture_ns"] != "0" and r["transition"] == "0")
+plant = sorted(plant[first:], key=lambda r: int(r["tick_ns"]))
+t_r = np.array([int(r["tick_ns"]) for r in plant])
+lag_max = int(round(fid["lag_max_ms"] * 1e6))
+gaps = [(a, b) for a, b in zip(t_p[:-1], t_p[1:]) if b - a > 100_000_000]
+ok = (t_r - lag_max >= t_p[0]) & (t_r <= t_p[-1])
+for a, b in gaps:
+    ok &= ~((a < t_r) & (b > t_r - lag_max))
+assert ok.sum() == fid["compared"], (ok.sum(), fid["compared"])
+q_r = {n: np.array([float(r["position_" + n]) for r in plant])[ok] for n in names}
+def rms(lag_ms):
+    s = sum(np.sum((q_r[n] - np.interp(t_r[ok] - lag_ms * 1e6, t_p, q_p[n])) ** 2) for n in names)
+    return np.degrees(np.sqrt(s / (ok.sum() * len(names))))
+r0, rb = rms(0.0), rms(fid["lag_ms"])
+print(f"recomputed from the CSV tables: RMS {r0:.4f} deg at lag 0, {rb:.4f} deg at {fid['lag_ms']:.2f} ms")
+assert abs(r0 - fid["rms0_deg"]) < 1e-3 * max(1.0, r0), (r0, fid["rms0_deg"])
+assert abs(rb - fid["rms_best_deg"]) < 1e-3 * max(1.0, rb), (rb, fid["rms_best_deg"])
+# the best lag is a minimum: 3 ms either side is worse
+assert rms(fid["lag_ms"] + 3) > rb and (fid["lag_ms"] < 3 or rms(fid["lag_ms"] - 3) > rb)
+
+# the performer's stream as a joint trajectory, uniform in time, in mimic-convert's columns
+with open(joints_csv, newline="") as f:
+    rows = list(csv.reader(f))
+assert rows[0][:8] == ["frame", "time", "rx", "ry", "rz", "dx", "dy", "dz"] and len(rows[0]) == 38, rows[0][:10]
+t = np.array([float(r[1]) for r in rows[1:]])
+assert len(t) > 100 and np.ptp(np.diff(t)) < 2e-6, "not uniform in time"
+print(f"fidelity: agrees with mimic-fidelity and the tables; joints.csv {len(t)} frames")
+EOF
+echo "ok: fidelity figures in the summary, the page and fidelity.json, checked against the tables"
 ok=1
 echo "PASS: record and report"

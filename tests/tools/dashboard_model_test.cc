@@ -1,5 +1,7 @@
 // The dashboard's data logic without DDS: sequence tracking through losses, reordering and publisher
 // restarts; rates; stage latencies and where they come from; node liveliness; what the screen shows.
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "tools/dashboard_model.h"
@@ -289,6 +291,121 @@ TEST_F(DashboardModelTest, ScreenHasNoEmptyFieldOnceEverythingArrivedAndFitsTheT
   bool dashes = false;
   for (const auto& l : blank) dashes = dashes || l.find("--") != std::string::npos;
   EXPECT_TRUE(dashes);
+}
+
+// Fidelity on the dashboard: DB's 30 joints, the robot following the performer 40 ms late; and the
+// body poses the limiter rejects, counted.
+class DashboardFidelityTest : public ::testing::Test {
+ protected:
+  static constexpr int64_t kStart = 100 * kS;
+  static constexpr int kJoints = 30;
+  static constexpr int64_t kDelay = 40 * kMs;
+  std::vector<std::string> Names() const {
+    std::vector<std::string> n;
+    for (int j = 0; j < kJoints; ++j) n.push_back("joint" + std::to_string(j));
+    return n;
+  }
+  std::vector<int> Compared() const { return {0, 1, 2, 5, 7}; }
+  DashboardModel model{10.0, Names(), kStart, Compared()};
+  // joint 5 stands still (its offset below then gives no cross term with the motion: the best lag
+  // stays the delay), the others move
+  static double Angle(int j, int64_t t_ns) {
+    return j == 5 ? 0.2 : 0.5 * std::sin(2 * M_PI * (0.5 + 0.1 * j) * t_ns * 1e-9);
+  }
+
+  msg::BodyPose Pose(uint64_t seq, int64_t capture_ns) const {
+    msg::BodyPose p;
+    p.seq(seq);
+    p.status(msg::POSE_OK);
+    p.num_joints(kJoints);
+    for (int j = 0; j < kJoints; ++j) p.joint_angles()[j] = Angle(j, capture_ns);
+    p.stamps(Stamps(capture_ns, kMs));
+    return p;
+  }
+  // `seconds` of 100 Hz poses and 400 Hz plant ticks, the plant's angles 40 ms behind
+  void Feed(double seconds, int64_t t0 = kStart) {
+    for (int k = 0; k < seconds * 100; ++k) {
+      const int64_t t = t0 + k * 10 * kMs;
+      model.OnBodyPose(Pose(pose_seq_++, t), t + 2 * kMs);
+      for (int i = 0; i < 4; ++i) {
+        const int64_t tick = t + i * 2500000;
+        msg::PlantState s;
+        s.seq(plant_seq_++);
+        s.tick_ns(tick);
+        s.num_joints(kJoints);
+        s.stamps(Stamps(tick - 5 * kMs, kMs));  // a tracking command applied
+        for (int j = 0; j < kJoints; ++j) s.position()[j] = Angle(j, tick - kDelay) + (j == 5 ? 0.1 : 0.0);
+        model.OnPlantState(s, tick + kMs);
+      }
+    }
+  }
+  uint64_t pose_seq_ = 0, plant_seq_ = 0;
+};
+
+TEST_F(DashboardFidelityTest, TheFidelityLineShowsTheDelayAndTheWorstJoint) {
+  Feed(5.0);
+  const DashboardView v = model.Snapshot(kStart + 5 * kS);
+  ASSERT_TRUE(v.fidelity.enabled);
+  ASSERT_TRUE(v.fidelity.live.valid);
+  EXPECT_NEAR(v.fidelity.live.lag, 0.040, 0.001);
+  EXPECT_EQ(v.fidelity.worst_name, "joint5");  // the one with an offset
+  EXPECT_NEAR(v.fidelity.live.worst_rms, 0.1, 0.005);
+  EXPECT_GT(v.fidelity.live.rms_zero, v.fidelity.live.rms_best + 0.02);
+  bool shown = false;
+  RenderOptions opts;
+  opts.cols = 200;
+  opts.rows = 60;
+  for (const auto& l : RenderScreen(v, opts)) {
+    shown = shown || (l.find("fidelity robot vs performer") != std::string::npos &&
+                      l.find("best lag 40 ms") != std::string::npos && l.find("worst joint5") != std::string::npos);
+  }
+  EXPECT_TRUE(shown);
+  EXPECT_NE(SummaryLine(v).find("fidelity rms0"), std::string::npos) << SummaryLine(v);
+}
+
+TEST_F(DashboardFidelityTest, TheLeadInBeforeTheFirstTrackingTickIsNotCompared) {
+  // 2 s of plant ticks in a planned transition (no upstream stamps) before any tracking
+  for (int k = 0; k < 800; ++k) {
+    msg::PlantState s;
+    s.seq(plant_seq_++);
+    s.tick_ns(kStart + k * int64_t{2500000});
+    s.num_joints(kJoints);
+    s.transition(true);
+    model.OnPlantState(s, kStart + k * int64_t{2500000});
+  }
+  Feed(3.0, kStart + 2 * kS);
+  const DashboardView v = model.Snapshot(kStart + 5 * kS);
+  ASSERT_TRUE(v.fidelity.live.valid);
+  EXPECT_NEAR(v.fidelity.live.lag, 0.040, 0.001);  // the zero postures of the lead-in did not count
+  EXPECT_LE(v.fidelity.live.compared, 3 * 400);
+}
+
+TEST_F(DashboardFidelityTest, BadPosesAreCountedByKind) {
+  Feed(1.0);  // poses up to kStart + 990 ms
+  const int64_t t = kStart + kS;
+  msg::BodyPose nan = Pose(1000, t);
+  nan.joint_angles()[3] = std::nan("");
+  model.OnBodyPose(nan, t);
+  model.OnBodyPose(Pose(1001, kStart), t);  // a capture stamp from the past
+  msg::BodyPose jump = Pose(1002, t);
+  jump.joint_angles()[7] += 0.6;  // a compared joint, 10 ms after the previous pose
+  model.OnBodyPose(jump, t);
+  msg::BodyPose wrist = Pose(1003, t + 20 * kMs);
+  wrist.joint_angles()[7] += 0.6;
+  wrist.joint_angles()[20] += 1.0;  // not compared: no jump
+  model.OnBodyPose(wrist, t + 20 * kMs);
+  const DashboardView v = model.Snapshot(t + kS);
+  EXPECT_EQ(v.bad_poses.non_finite, 1u);
+  EXPECT_EQ(v.bad_poses.out_of_order, 1u);
+  EXPECT_EQ(v.bad_poses.jumps, 1u);
+  bool shown = false;
+  RenderOptions opts;
+  opts.cols = 200;
+  opts.rows = 60;
+  for (const auto& l : RenderScreen(v, opts)) {
+    shown = shown || l.find("non-finite 1 | out-of-order stamp 1 | jumps > 0.25 rad 1") != std::string::npos;
+  }
+  EXPECT_TRUE(shown);
 }
 
 TEST(Sparkline, ScalesToTheMaximumAndLeavesGapsBlank) {
