@@ -119,7 +119,7 @@ class ChainProblem : public ceres::EvaluationCallback {
     const std::vector<Eigen::Vector3d> p0 = ZeroPositions(model_, zero_, markers_, theta_ref_);
     for (size_t s = 0; s < sides_.size(); ++s) {
       const Side& side = sides_[s];
-      const int min_markers = std::max(3, n_theta_);
+      const int min_markers = 3;
       for (int f = first; f <= last; f += step) {
         // the parent's pose by Arun's fit of its markers' zero positions to the observed ones
         std::vector<int> seen;
@@ -260,6 +260,22 @@ class ChainProblem : public ceres::EvaluationCallback {
         problem.AddResidualBlock(new MarkerResidual(this, o.cache_offset + static_cast<int>(m), n_theta_, 2 * n_theta_),
                                  loss, theta, axis_.data());
       }
+    }
+    // held joints keep their location (in a symmetric problem, a held joint of either side)
+    std::vector<int> held;
+    for (int k = 0; k < n_theta_; ++k) {
+      for (const Side& side : sides_) {
+        const std::string& name = model_.joint(side.joints[k]).name;
+        if (std::find(opt.held_joints.begin(), opt.held_joints.end(), name) != opt.held_joints.end()) {
+          held.insert(held.end(), {2 * k, 2 * k + 1});
+          break;
+        }
+      }
+    }
+    if (static_cast<int>(held.size()) == 2 * n_theta_) {
+      problem.SetParameterBlockConstant(axis_.data());
+    } else if (!held.empty()) {
+      problem.SetManifold(axis_.data(), new ceres::SubsetManifold(2 * n_theta_, held));
     }
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_SCHUR;
@@ -413,10 +429,11 @@ class ChainProblem : public ceres::EvaluationCallback {
     PointsAndJacobian(model_, ws_, points_, p_, J_, {.theta = 0, .axis = nj});
     for (int m = 0; m < K; ++m) {
       const int slot = o.cache_offset + m;
-      const Eigen::Vector3d r = p_.segment<3>(3 * m) - o.y[m];
+      const int i = side.markers[o.markers[m]];
+      const double sqrt_w = std::sqrt(markers_.weight(i));  // the residual is sqrt(w_i) (h_i - y_i)
+      const Eigen::Vector3d r = sqrt_w * (p_.segment<3>(3 * m) - o.y[m]);
       std::copy(r.data(), r.data() + 3, &res_[3 * slot]);
       if (!jacobians) continue;
-      const int i = side.markers[o.markers[m]];
       const Eigen::Matrix3d R_world_E = o.T_P.linear() * ws_.E[points_[m].link].linear();
       for (int k = 0; k < n_theta_; ++k) {
         const int j = side.joints[k];
@@ -432,9 +449,9 @@ class ChainProblem : public ceres::EvaluationCallback {
           }
         }
         for (int row = 0; row < 3; ++row) {
-          jt_[(3 * slot + row) * n_theta_ + k] = J_(3 * m + row, j);
-          ja_[(3 * slot + row) * 2 * n_theta_ + 2 * k] = Ja(row, 0);
-          ja_[(3 * slot + row) * 2 * n_theta_ + 2 * k + 1] = Ja(row, 1);
+          jt_[(3 * slot + row) * n_theta_ + k] = sqrt_w * J_(3 * m + row, j);
+          ja_[(3 * slot + row) * 2 * n_theta_ + 2 * k] = sqrt_w * Ja(row, 0);
+          ja_[(3 * slot + row) * 2 * n_theta_ + 2 * k + 1] = sqrt_w * Ja(row, 1);
         }
       }
     }

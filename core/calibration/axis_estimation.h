@@ -13,6 +13,8 @@
 /// parts behind them (the hands) are left out of the chain problems, since a real wrist moves. The
 /// shoulder markers sit on the acromion, which rides on the shoulder girdle when the arms are
 /// raised: they are left out of the torso's Arun fit whenever 3 other torso markers are seen.
+/// Each marker residual is scaled by sqrt of the marker's weight (LabelledMarkers::weights), so the
+/// chain RMS reported is the weighted one (the plain RMS with unit weights).
 
 #include <functional>
 #include <map>
@@ -47,6 +49,8 @@ struct AxisEstimationOptions {
   /// stage (each frame's angles fitted with the starting axes), so the prior counts for more where
   /// the markers fit worse (soft tissue in real trials) and for almost nothing on clean data.
   double marker_sigma = 0.0;
+  /// Joints (model names) whose axis location is not estimated: kept where the model has it.
+  std::vector<std::string> held_joints;
   std::function<void(const std::string&)> progress;  ///< called with a line per chain as it finishes
 };
 

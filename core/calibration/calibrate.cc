@@ -2,8 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <optional>
 #include <sstream>
 
+#include "core/calibration/anthropometry.h"
+#include "core/calibration/marker_check.h"
+#include "core/calibration/plausibility.h"
 #include "core/kinematics/forward_kinematics.h"
 #include "core/model/reference_pose.h"
 
@@ -47,6 +52,36 @@ void Log(const CalibrationOptions& o, const std::string& line) {
   if (o.log) o.log(line);
 }
 
+// Harrington's hip joint centres (anthropometry.h) where the ROM trial cannot locate the hips:
+// gait trials abduct the hips too little for the lateral coordinate of the hip-abduction axis
+// (Piazza et al. 2004), so that axis is held at the prediction instead of estimated. The hip
+// flexion axis, which walking and running move through 40 deg and more, is estimated from it.
+void SeedHipAxes(KinematicModel& model, const ZeroConfiguration& zero, const LabelledMarkers& markers,
+                 const MarkerTrial& rom, int first, int last, const CalibrationOptions& o,
+                 AxisEstimationOptions& axes, CalibrationNotes& note) {
+  const std::optional<PelvisLandmarks> pelvis = FindPelvisLandmarks(zero, markers);
+  if (!pelvis) return;
+  const std::array<Eigen::Vector3d, 2> hjc = HarringtonHipCentres(*pelvis);
+  const std::array<double, 2> range = HipAbductionRange(rom, first, last, zero, markers, hjc);
+  note.hip_abduction_range_deg = range;
+  char line[320];
+  for (int side = 0; side < 2; ++side) {
+    const std::string p = side == 0 ? "l_" : "r_";
+    if (range[side] >= o.min_hip_abduction_range_deg) continue;
+    for (const std::string& joint : {p + "hip_flex", p + "hip_abd"}) {
+      const int j = model.JointIndex(joint);
+      if (j >= 0) model.SetAxisPoint(j, hjc[side]);
+    }
+    axes.held_joints.push_back(p + "hip_abd");
+    note.held_joints.push_back(p + "hip_abd");
+    std::snprintf(line, sizeof(line), "%s hip: abducted through only %.1f deg in the ROM trial (%.0f needed to locate it): "
+                  "hip_abd axis held at the hip centre predicted from the pelvis markers (Harrington 2007; "
+                  "pelvis width %.3f m, hip width %.3f m)", side == 0 ? "left" : "right", range[side],
+                  o.min_hip_abduction_range_deg, pelvis->width(), (hjc[0] - hjc[1]).norm());
+    Log(o, line);
+  }
+}
+
 }  // namespace
 
 void ScaleDbAxesToPerformer(KinematicModel& model, const ZeroConfiguration& zero, const LabelledMarkers& markers) {
@@ -63,28 +98,68 @@ void ScaleDbAxesToPerformer(KinematicModel& model, const ZeroConfiguration& zero
   for (int j = 0; j < model.num_joints(); ++j) model.SetAxisPoint(j, scale * model.joint(j).q_B);
 }
 
-PerformerModel Calibrate(const KinematicModel& db, const MarkerTrial& zero_trial, const LabelledMarkers& markers,
-                         const MarkerTrial& rom_trial, const LabelledMarkers& rom_markers, const CalibrationOptions& o) {
-  if (rom_markers.names != markers.names || rom_markers.parts != markers.parts) {
-    throw CalibrationError(rom_trial.source + ": its markers are not those of the reference trial " + zero_trial.source);
+PerformerModel Calibrate(const KinematicModel& db, const MarkerTrial& zero_trial, const LabelledMarkers& markers_in,
+                         const MarkerTrial& rom_trial_in, const LabelledMarkers& rom_markers_in, const CalibrationOptions& o,
+                         CalibrationNotes* notes) {
+  if (rom_markers_in.names != markers_in.names || rom_markers_in.parts != markers_in.parts) {
+    throw CalibrationError(rom_trial_in.source + ": its markers are not those of the reference trial " + zero_trial.source);
   }
   const Eigen::VectorXd theta_ref = LoadPose(db, o.reference_pose);
+  CalibrationNotes local_notes;
+  CalibrationNotes& note = notes ? *notes : local_notes;
+  note = CalibrationNotes{};
 
   // Section 3: the reference window, B, and the markers in B
+  LabelledMarkers markers = markers_in, rom_markers = rom_markers_in;
   const FrameWindow window = ReferenceWindow(zero_trial, markers, o);
   Log(o, "reference: " + zero_trial.source + " frames " + std::to_string(zero_trial.first_frame + window.first) + "-" +
              std::to_string(zero_trial.first_frame + window.last) + (window.automatic ? " (stillest '" + o.reference_pose + "' window)" : ""));
-  const ZeroConfiguration zero = MeasureZeroConfiguration(zero_trial, markers, window);
+  ZeroConfiguration zero = MeasureZeroConfiguration(zero_trial, markers, window);
+  const int first = o.rom_first < 0 ? 0 : o.rom_first;
+  const int last = o.rom_last < 0 ? rom_trial_in.num_frames() - 1 : o.rom_last;
+
+  // markers whose label cannot be right in the ROM trial: out of the frames where they are wrong,
+  // out of the model when that is most of their frames
+  MarkerTrial rom_masked;
+  const MarkerTrial* rom = &rom_trial_in;
+  std::vector<int> drop;
+  for (const MarkerOutlier& out : FindMarkerOutliers(rom_trial_in, first, last, rom_markers, zero)) {
+    const std::string finding = out.Describe(rom_markers);
+    if (2 * out.frames_bad > out.frames_seen) {
+      if (out.marker == rom_markers.left_shoulder || out.marker == rom_markers.right_shoulder) {
+        throw CalibrationError(rom_trial_in.source + ": shoulder marker " + finding +
+                               ": mislabelled? The body frame of Eq. 4-6 needs it: fix the labels");
+      }
+      drop.push_back(out.marker);
+      note.left_out.push_back(finding);
+      Log(o, "warning: left out marker " + finding + ": mislabelled? (--marker " + rom_markers.names[out.marker] +
+                 "=off leaves it out explicitly)");
+      continue;
+    }
+    if (rom == &rom_trial_in) {
+      rom_masked = rom_trial_in;
+      rom = &rom_masked;
+    }
+    for (int f : out.bad_frames) rom_masked.frames[f].col(rom_markers.columns[out.marker]).setConstant(kMissing);
+    note.masked.push_back(finding);
+    Log(o, "warning: marker " + finding + ": left out of those frames");
+  }
+  if (!drop.empty()) {
+    markers = WithoutMarkers(markers, drop);
+    rom_markers = WithoutMarkers(rom_markers, drop);
+    zero = MeasureZeroConfiguration(zero_trial, markers, window);
+  }
   for (const std::string& w : zero.warnings) Log(o, "warning: " + w);
+  const MarkerTrial& rom_trial = *rom;
+  note.noise = RigidBodyNoise(rom_trial, first, last, rom_markers, zero);
 
   // Section 4: axis locations, starting from DB scaled to the performer
   PerformerModel model;
   model.name = "performer";
   model.kinematics = db;
   ScaleDbAxesToPerformer(model.kinematics, zero, markers);
-  const int first = o.rom_first < 0 ? 0 : o.rom_first;
-  const int last = o.rom_last < 0 ? rom_trial.num_frames() - 1 : o.rom_last;
   AxisEstimationOptions axes = o.axes;
+  SeedHipAxes(model.kinematics, zero, rom_markers, rom_trial, first, last, o, axes, note);
   if (!axes.progress) axes.progress = o.log;
   const AxisEstimationResult r = EstimateAxisLocations(model.kinematics, zero, rom_markers, theta_ref, rom_trial, first, last, axes);
   for (const std::string& w : r.warnings) Log(o, "warning: " + w);
@@ -212,11 +287,15 @@ void PlaceWristAxes(PerformerModel& model) {
 
 LabelledMarkers LabelsFromMarkerSet(const MarkerSet& set, const MarkerMapping& mapping) {
   LabelledMarkers out;
-  out.names = set.markers;
-  out.parts = set.marker_parts;
-  out.columns = mapping.marker_column;
-  out.left_shoulder = set.left_shoulder;
-  out.right_shoulder = set.right_shoulder;
+  for (int m = 0; m < set.num_markers(); ++m) {
+    if (m < static_cast<int>(set.off.size()) && set.off[m]) continue;  // switched off: as if absent
+    if (m == set.left_shoulder) out.left_shoulder = out.size();
+    if (m == set.right_shoulder) out.right_shoulder = out.size();
+    out.names.push_back(set.markers[m]);
+    out.parts.push_back(set.marker_parts[m]);
+    out.columns.push_back(mapping.marker_column[m]);
+    out.weights.push_back(m < static_cast<int>(set.weight.size()) ? set.weight[m] : 1.0);
+  }
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <array>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/calibration/axis_estimation.h"
 #include "core/calibration/zero_configuration.h"
@@ -20,6 +21,9 @@ struct CalibrationOptions {
   int rom_first = -1, rom_last = -1;    ///< ROM frames (0-based, inclusive); -1: the whole trial
   double min_reference_seconds = 0.5;   ///< the automatic reference window is at least this long
   AxisEstimationOptions axes;           ///< Section 4 options
+  /// (deg) a hip abducted through less than this in the ROM trial keeps its abduction axis at the
+  /// hip centre predicted from the pelvis markers (anthropometry.h) instead of estimating it
+  double min_hip_abduction_range_deg = 30.0;
   std::string markerset;                ///< recorded in the model
   std::function<void(const std::string&)> log;  ///< progress and warnings, a line at a time
 };
@@ -28,13 +32,28 @@ struct CalibrationOptions {
 /// trial shows it (shoulder markers above the feet) and moved into the performer's B.
 void ScaleDbAxesToPerformer(KinematicModel& model, const ZeroConfiguration& zero, const LabelledMarkers& markers);
 
+/// What a calibration decided on its own, for its report.
+struct CalibrationNotes {
+  /// Markers left out because their label cannot be right in most ROM frames (marker_check.h), each
+  /// with the finding.
+  std::vector<std::string> left_out;
+  /// Markers kept, but left out of the ROM frames in which they are grossly displaced.
+  std::vector<std::string> masked;
+  std::vector<std::string> held_joints;  ///< joints whose location was predicted, not estimated
+  std::array<double, 2> hip_abduction_range_deg{};  ///< left, right (0 when not measured)
+  double noise = 0.0;  ///< (m) the ROM trial's marker noise (plausibility.h, RigidBodyNoise)
+};
+
 /// Builds a performer model from a reference (zero) trial and a range-of-motion trial (they may be
 /// the same trial), each with its columns for the same markers (names and parts must agree). `db`
-/// gives the structure and limits. Throws CalibrationError naming the trial, frames, chain or joint
-/// and the problem.
+/// gives the structure and limits. Markers grossly displaced from their neighbours in the ROM
+/// trial (marker_check.h) are left out of the frames where they are, and out of the model when that
+/// is most of their frames. `notes`, when given, receives what was decided. Throws CalibrationError
+/// naming the trial, frames, chain, joint or marker and the problem (a shoulder marker whose label
+/// cannot be right is one).
 PerformerModel Calibrate(const KinematicModel& db, const MarkerTrial& zero_trial, const LabelledMarkers& zero_markers,
                          const MarkerTrial& rom_trial, const LabelledMarkers& rom_markers,
-                         const CalibrationOptions& options);
+                         const CalibrationOptions& options, CalibrationNotes* notes = nullptr);
 
 /// Section 5: a new reference trial only; the axis locations of `previous` are kept, the part
 /// frames and marker coordinates are measured anew.
@@ -62,7 +81,8 @@ SegmentLengths MeasureSegments(const KinematicModel& model);
 /// (the wrist markers of most sets). Leaves an arm with fewer than 2 lower-arm markers as it is.
 void PlaceWristAxes(PerformerModel& model);
 
-/// The labelled markers of a marker set matched to a trial (markers the trial lacks get column -1).
+/// The labelled markers of a marker set matched to a trial (markers the trial lacks get column -1),
+/// with the set's weights; markers that are off are left out.
 LabelledMarkers LabelsFromMarkerSet(const MarkerSet& set, const MarkerMapping& mapping);
 
 }  // namespace mimic

@@ -23,8 +23,12 @@ struct LabelledMarkers {
   std::vector<int> columns;
   int left_shoulder = -1;   ///< index (into names) of the left shoulder marker of Eq. 4-6
   int right_shoulder = -1;  ///< index of the right shoulder marker
+  /// Weight w_i of each marker's residual in the chain fits (w |h - y|^2); empty: all 1.
+  std::vector<double> weights;
 
   int size() const { return static_cast<int>(names.size()); }
+  /// Marker i's weight.
+  double weight(int i) const { return weights.empty() ? 1.0 : weights[i]; }
   /// Marker i's position in frame f of `trial`, NaN when missing.
   Eigen::Vector3d Position(const MarkerTrial& trial, int f, int i) const {
     return columns[i] < 0 ? Eigen::Vector3d::Constant(kMissing) : Eigen::Vector3d(trial.frames[f].col(columns[i]));

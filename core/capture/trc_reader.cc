@@ -5,12 +5,14 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 
 namespace mimic {
 namespace {
@@ -97,6 +99,94 @@ Eigen::Matrix3d YUpToZUpRotation() {
        0, 0, -1,
        0, 1, 0;
   return R;
+}
+
+Eigen::Matrix3d RotationToZUp(const std::string& axis) {
+  Eigen::Matrix3d R;
+  if (axis == "+z") {
+    R.setIdentity();
+  } else if (axis == "-z") {
+    R << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // half turn about x
+  } else if (axis == "+y") {
+    R = YUpToZUpRotation();           // quarter turn about x: y -> z
+  } else if (axis == "-y") {
+    R << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // quarter turn about x: -y -> z
+  } else if (axis == "+x") {
+    R << 0, 0, -1, 0, 1, 0, 1, 0, 0;  // quarter turn about y: x -> z
+  } else if (axis == "-x") {
+    R << 0, 0, 1, 0, 1, 0, -1, 0, 0;  // quarter turn about y: -x -> z
+  } else {
+    throw std::invalid_argument("up axis '" + axis + "': expected +x, -x, +y, -y, +z or -z");
+  }
+  return R;
+}
+
+std::string UpAxis::Describe() const {
+  char text[160];
+  std::snprintf(text, sizeof(text), "%s (the upper markers %.2f m above the lower ones, %.1f deg from the axis, %d frames)",
+                axis.c_str(), height, deviation_deg, frames);
+  return text;
+}
+
+UpAxis DetectUpAxis(const MarkerTrial& trial, std::span<const int> upper, std::span<const int> lower) {
+  constexpr double kMaxDeviationDeg = 30.0;
+  constexpr double kMinHeight = 0.3;  // m
+  // the mean of the per-frame difference of the centroids
+  auto centroid = [&](int f, std::span<const int> columns, Eigen::Vector3d& c) {
+    c.setZero();
+    int n = 0;
+    for (int col : columns) {
+      if (col < 0 || col >= trial.num_markers() || !trial.visible(f, col)) continue;
+      c += trial.frames[f].col(col);
+      ++n;
+    }
+    if (n) c /= n;
+    return n > 0;
+  };
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), a, b;
+  UpAxis up;
+  for (int f = 0; f < trial.num_frames(); ++f) {
+    if (centroid(f, upper, a) && centroid(f, lower, b)) {
+      sum += a - b;
+      ++up.frames;
+    }
+  }
+  if (up.frames == 0) {
+    throw CaptureFileError(trial.source + ": no frame has both head or shoulder and foot markers: cannot detect the up axis (give it)");
+  }
+  const Eigen::Vector3d d = sum / up.frames;
+  int k = 0;
+  d.cwiseAbs().maxCoeff(&k);
+  up.axis = std::string(d[k] > 0 ? "+" : "-") + "xyz"[k];
+  up.R_world_file = RotationToZUp(up.axis);
+  up.height = std::abs(d[k]);
+  up.deviation_deg = std::acos(std::min(1.0, std::abs(d[k]) / d.norm())) * 180.0 / M_PI;
+  if (up.height < kMinHeight || up.deviation_deg > kMaxDeviationDeg) {
+    throw CaptureFileError(trial.source + ": cannot detect the up axis: the head and shoulder markers are " +
+                           Number(d.norm()) + " m from the foot markers, " + Number(up.deviation_deg) +
+                           " deg from the nearest axis (" + up.axis + "); the performer is not upright or the labels are wrong (give the axis)");
+  }
+  return up;
+}
+
+void RotateTrial(MarkerTrial& trial, const Eigen::Matrix3d& R) {
+  for (Eigen::Matrix3Xd& frame : trial.frames) frame = R * frame;  // NaN stays NaN
+}
+
+std::string OrientTrial(MarkerTrial& trial, const std::string& up, std::span<const int> upper, std::span<const int> lower) {
+  std::string line = "up axis of " + trial.source + ": ";
+  std::string axis = up;
+  if (up == "auto") {
+    const UpAxis detected = DetectUpAxis(trial, upper, lower);
+    axis = detected.axis;
+    line += "detected " + detected.Describe();
+  } else {
+    line += axis + " (given)";
+  }
+  const Eigen::Matrix3d R = RotationToZUp(axis);
+  if (axis == "+z") return line + ", as mimic's world";
+  RotateTrial(trial, R);
+  return line + "; rotated into mimic's z-up world";
 }
 
 MarkerTrial ReadTrcText(std::string_view text, std::string source, const TrcOptions& options) {

@@ -14,6 +14,7 @@
 /// numbers that disagree with NumFrames or are not consecutive, a label count that disagrees with
 /// NumMarkers, unparsable cells (read as missing), rows with extra cells.
 
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -32,6 +33,39 @@ struct TrcOptions {
 
 /// The rotation applied by TrcOptions::y_up_to_z_up: R_world_file for a Y-up file.
 Eigen::Matrix3d YUpToZUpRotation();
+
+/// The up axis of a trial, as DetectUpAxis finds it.
+struct UpAxis {
+  std::string axis = "+z";  ///< the file's axis that points up: "+x", "-x", "+y", "-y", "+z" or "-z"
+  Eigen::Matrix3d R_world_file = Eigen::Matrix3d::Identity();  ///< RotationToZUp(axis)
+  double height = 0.0;         ///< (m) mean height of the upper markers above the lower ones along it
+  double deviation_deg = 0.0;  ///< angle between the measured up direction and that axis
+  int frames = 0;              ///< frames that had both upper and lower markers
+  /// "+y (the upper markers 1.52 m above the lower ones, 1.3 deg from the axis)"
+  std::string Describe() const;
+};
+
+/// Detects the up axis of a trial of a performer standing or moving upright (a static trial, gait,
+/// running): the mean over frames of the centroid of the `upper` columns (head, shoulders) minus
+/// that of the `lower` columns (feet), snapped to the nearest axis of the file (gravity is along an
+/// axis of every lab frame). Throws CaptureFileError naming the trial when no frame has both kinds
+/// of markers, when the direction is more than 30 deg from every axis (the performer is not upright,
+/// or the markers are not where their names say), or when the two are less than 0.3 m apart.
+UpAxis DetectUpAxis(const MarkerTrial& trial, std::span<const int> upper, std::span<const int> lower);
+
+/// The proper rotation R_world_file that takes the file axis `axis` ("+x" ... "-z") to mimic's +z
+/// (a quarter or half turn about x or y; for "+y" it is YUpToZUpRotation()). Throws
+/// std::invalid_argument for another name.
+Eigen::Matrix3d RotationToZUp(const std::string& axis);
+
+/// Rotates every position of `trial` by R_world_file (missing markers stay NaN).
+void RotateTrial(MarkerTrial& trial, const Eigen::Matrix3d& R_world_file);
+
+/// Brings `trial` into mimic's z-up world and says what was done: `up` is "auto" (DetectUpAxis on
+/// the `upper` and `lower` columns) or the file's up axis ("+x" ... "-z"). Returns a line such as
+/// "up axis of FILE: +y, detected: ...; rotated into mimic's z-up world". Throws as DetectUpAxis
+/// and RotationToZUp do.
+std::string OrientTrial(MarkerTrial& trial, const std::string& up, std::span<const int> upper, std::span<const int> lower);
 
 /// Reads the TRC file at `path`. Throws CaptureFileError ("<path>: <line or header>: <problem>")
 /// when the file cannot be opened, the first line is not a PathFileType line, the header lines or

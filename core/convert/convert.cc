@@ -1,7 +1,9 @@
 #include "core/convert/convert.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <fstream>
 #include <stdexcept>
 
@@ -88,7 +90,9 @@ ConvertedTrial ConvertTrial(const PerformerModel& model, const MarkerTrial& tria
 
 ConvertSummary Summarise(const ConvertedTrial& c, const KinematicModel& model, IkBounds bounds) {
   ConvertSummary s;
-  std::vector<double> residual, iterations, solve;
+  std::vector<double> residual, rms, iterations, solve;
+  double sum_squares = 0.0;
+  long markers = 0;
   for (const IkResult& r : c.frames) {
     ++s.frames;
     switch (r.status) {
@@ -99,6 +103,9 @@ ConvertSummary Summarise(const ConvertedTrial& c, const KinematicModel& model, I
     }
     if (r.status == IkStatus::kOk || r.status == IkStatus::kReinitialised) {
       residual.push_back(r.median_residual);
+      rms.push_back(r.rms_residual);
+      sum_squares += r.rms_residual * r.rms_residual * r.markers_used;
+      markers += r.markers_used;
       iterations.push_back(r.iterations);
     }
     solve.push_back(r.solve_time);
@@ -111,6 +118,11 @@ ConvertSummary Summarise(const ConvertedTrial& c, const KinematicModel& model, I
   }
   s.residual_median = Percentile(residual, 50);
   s.residual_p95 = Percentile(residual, 95);
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  s.rms_median = rms.empty() ? kNaN : Percentile(rms, 50);
+  s.rms_p95 = rms.empty() ? kNaN : Percentile(rms, 95);
+  s.rms_max = rms.empty() ? kNaN : *std::max_element(rms.begin(), rms.end());
+  s.rms_pooled = markers > 0 ? std::sqrt(sum_squares / markers) : kNaN;
   s.iterations_median = Percentile(iterations, 50);
   double sum = 0.0;
   for (double i : iterations) sum += i;
@@ -118,6 +130,56 @@ ConvertSummary Summarise(const ConvertedTrial& c, const KinematicModel& model, I
   s.solve_median = Percentile(solve, 50);
   s.solve_p99 = Percentile(solve, 99);
   return s;
+}
+
+std::vector<MarkerResidualStats> MarkerResiduals(const PerformerModel& model, const MarkerTrial& trial,
+                                                 const std::vector<int>& columns, const ConvertedTrial& c,
+                                                 double absurd_coordinate) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<BodyPoint> points = model.BodyPoints();
+  std::vector<MarkerResidualStats> out(model.markers.size());
+  std::vector<double> sum_squares(out.size(), 0.0);
+  for (size_t i = 0; i < out.size(); ++i) {
+    out[i].name = model.markers[i].name;
+    out[i].max = 0.0;
+  }
+  KinematicsWorkspace ws(model.kinematics);
+  const int frames = std::min(trial.num_frames(), static_cast<int>(c.frames.size()));
+  for (int f = 0; f < frames; ++f) {
+    const IkResult& r = c.frames[f];
+    const bool solved = r.status == IkStatus::kOk || r.status == IkStatus::kReinitialised;
+    if (solved) UpdateKinematics(model.kinematics, r.r_world_B, r.p_world_B, r.theta, ws);
+    for (size_t i = 0; i < out.size(); ++i) {
+      if (columns[i] < 0) continue;
+      const Eigen::Vector3d y = trial.frames[f].col(columns[i]);
+      if (!y.allFinite() || y.cwiseAbs().maxCoeff() > absurd_coordinate) continue;
+      ++out[i].frames_seen;
+      if (!solved) continue;
+      const double e = (PointInWorld(ws, points[i]) - y).norm();
+      sum_squares[i] += e * e;
+      out[i].max = std::max(out[i].max, e);
+      ++out[i].frames_solved;
+    }
+  }
+  for (size_t i = 0; i < out.size(); ++i) {
+    MarkerResidualStats& m = out[i];
+    m.visible = trial.num_frames() > 0 ? static_cast<double>(m.frames_seen) / trial.num_frames() : 0.0;
+    m.rms = m.frames_solved > 0 ? std::sqrt(sum_squares[i] / m.frames_solved) : kNaN;
+    if (m.frames_solved == 0) m.max = kNaN;
+  }
+  return out;
+}
+
+double PooledRms(const std::vector<MarkerResidualStats>& markers, const std::vector<std::string>& names) {
+  double sum = 0.0;
+  long n = 0;
+  for (const MarkerResidualStats& m : markers) {
+    if (!names.empty() && std::find(names.begin(), names.end(), m.name) == names.end()) continue;
+    if (m.frames_solved == 0) continue;
+    sum += m.rms * m.rms * m.frames_solved;
+    n += m.frames_solved;
+  }
+  return n > 0 ? std::sqrt(sum / n) : std::numeric_limits<double>::quiet_NaN();
 }
 
 void WriteJointsCsv(const ConvertedTrial& c, const MarkerTrial& trial, const KinematicModel& model,

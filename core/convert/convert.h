@@ -33,11 +33,36 @@ ConvertedTrial ConvertTrial(const PerformerModel& model, const MarkerTrial& tria
 struct ConvertSummary {
   int frames = 0, ok = 0, reinitialised = 0, held = 0, failed = 0;
   double residual_median = 0.0, residual_p95 = 0.0;  ///< of the per-frame median marker residual (m)
+  /// Of the per-frame RMS marker residual over the solved frames (m); NaN when no frame was solved.
+  double rms_median = 0.0, rms_p95 = 0.0, rms_max = 0.0;
+  /// RMS over every marker residual of the solved frames (m); NaN when no frame was solved.
+  double rms_pooled = 0.0;
+  int solved() const { return ok + reinitialised; }  ///< frames with an estimate (ok or re-initialised)
   double iterations_median = 0.0, iterations_mean = 0.0;
   double solve_median = 0.0, solve_p99 = 0.0;         ///< per-frame solve time (s)
   int joints_outside_limits = 0;  ///< frame-joints outside the bounds in force (expected 0)
 };
 ConvertSummary Summarise(const ConvertedTrial& converted, const KinematicModel& model, IkBounds bounds);
+
+/// One model marker's residuals |h_i - y_i| (Eq. 9, unweighted) at each frame's estimate.
+struct MarkerResidualStats {
+  std::string name;
+  int frames_seen = 0;    ///< trial frames in which the marker is seen (finite)
+  int frames_solved = 0;  ///< of those, frames the estimator solved (ok or re-initialised)
+  double visible = 0.0;   ///< frames_seen over the trial's frames (0-1)
+  double rms = 0.0;       ///< (m) over frames_solved; NaN when 0
+  double max = 0.0;       ///< (m) over frames_solved; NaN when 0
+};
+
+/// Per-marker residuals of a conversion, in model marker order (size: model.markers). Markers with a
+/// coordinate beyond `absurd_coordinate` (m) count as not seen, as in the estimator.
+std::vector<MarkerResidualStats> MarkerResiduals(const PerformerModel& model, const MarkerTrial& trial,
+                                                 const std::vector<int>& columns, const ConvertedTrial& converted,
+                                                 double absurd_coordinate = IkOptions{}.absurd_coordinate);
+
+/// RMS (m) over the residuals of the markers named in `names` (all markers when empty), each
+/// marker's solved frames pooled; NaN when none.
+double PooledRms(const std::vector<MarkerResidualStats>& markers, const std::vector<std::string>& names = {});
 
 /// Writes the joint trajectory as CSV, atomically: header `frame,time,rx,ry,rz,dx,dy,dz,<joints>`;
 /// frame in the file's numbering, time (s), root rotation vector (rad) and position (m) of B,

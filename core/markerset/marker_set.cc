@@ -1,8 +1,11 @@
 #include "core/markerset/marker_set.h"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -17,8 +20,8 @@ namespace {
 /// Fewer markers than this on a part and Arun's SVD fit of its pose is impossible (paper Sec. 4, 6).
 constexpr int kMinMarkersForFit = 3;
 
-constexpr std::string_view kKnownFields[] = {"name",    "description", "parts",       "shoulders",
-                                             "optional", "aliases",    "ignore",      "strip_prefix"};
+constexpr std::string_view kKnownFields[] = {"name",     "description", "parts",  "shoulders",   "optional",
+                                             "weights",  "off",         "aliases", "ignore",     "strip_prefix"};
 
 std::string Join(const std::vector<std::string>& items, std::string_view separator = ", ") {
   std::string out;
@@ -207,6 +210,50 @@ void ParseOptional(const YAML::Node& optional, const Reporter& report, MarkerSet
   }
 }
 
+/// A weight as the file or a command line gives it: a finite number > 0, or nothing.
+std::optional<double> ParseWeight(std::string_view text) {
+  double w = 0.0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), w);
+  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(w) || w <= 0.0) return std::nullopt;
+  return w;
+}
+
+void ParseWeights(const YAML::Node& weights, const Reporter& report, MarkerSet& set) {
+  set.weight.assign(set.num_markers(), 1.0);
+  if (!weights) return;
+  if (!weights.IsMap()) report.Fail("weights", "expected a map of marker name -> weight");
+  std::set<std::string> seen;
+  for (const auto& entry : weights) {
+    const std::string name = MarkerNameOrFail(entry.first, report, "weights");
+    const std::string field = "weights." + name;
+    const auto found = std::find(set.markers.begin(), set.markers.end(), name);
+    if (found == set.markers.end()) report.Fail(field, "'" + name + "' is not a marker of the set");
+    if (!seen.insert(name).second) report.Fail(field, "listed twice");
+    const std::string value = ScalarOrFail(entry.second, report, field, "a weight");
+    const std::optional<double> w = ParseWeight(value);
+    if (!w) report.Fail(field, "weight '" + value + "' is not a number > 0 (switch a marker off with off: [NAME])");
+    set.weight[found - set.markers.begin()] = *w;
+  }
+}
+
+void ParseOff(const YAML::Node& off, const Reporter& report, MarkerSet& set) {
+  set.off.assign(set.num_markers(), false);
+  if (!off) return;
+  if (!off.IsSequence()) report.Fail("off", "expected a list of marker names");
+  for (std::size_t i = 0; i < off.size(); ++i) {
+    const std::string field = "off[" + std::to_string(i) + "]";
+    const std::string name = MarkerNameOrFail(off[i], report, field);
+    const auto found = std::find(set.markers.begin(), set.markers.end(), name);
+    if (found == set.markers.end()) report.Fail(field, "'" + name + "' is not a marker of the set");
+    const int index = static_cast<int>(found - set.markers.begin());
+    if (set.off[index]) report.Fail(field, "marker '" + name + "' listed twice");
+    if (index == set.left_shoulder || index == set.right_shoulder) {
+      report.Fail(field, "'" + name + "' is a shoulder marker: the body frame of Eq. 4-6 needs it");
+    }
+    set.off[index] = true;
+  }
+}
+
 void ParseIgnore(const YAML::Node& ignore, const Reporter& report, MarkerSet& set) {
   if (!ignore) return;
   if (!ignore.IsSequence()) report.Fail("ignore", "expected a list of glob patterns");
@@ -285,6 +332,8 @@ MarkerSet ParseMarkerSet(const std::string& yaml_text, const std::string& source
   ParseParts(root["parts"], report, set);
   ParseShoulders(root["shoulders"], report, set);
   ParseOptional(root["optional"], report, set);
+  ParseWeights(root["weights"], report, set);
+  ParseOff(root["off"], report, set);
   ParseAliases(root["aliases"], report, set);
   ParseIgnore(root["ignore"], report, set);
   if (const YAML::Node node = root["strip_prefix"]) {
@@ -296,6 +345,43 @@ MarkerSet ParseMarkerSet(const std::string& yaml_text, const std::string& source
     set.strip_prefix = strip;
   }
   return set;
+}
+
+void ApplyMarkerOverride(MarkerSet& set, const std::string& spec) {
+  const std::string where = "marker override '" + spec + "'";
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size()) {
+    throw MarkerSetError(where + ": expected NAME=off, NAME=on or NAME=WEIGHT");
+  }
+  const std::string name = Trim(spec.substr(0, eq)), value = Trim(spec.substr(eq + 1));
+  const int m = set.MarkerIndex(name);
+  if (m < 0) {
+    throw MarkerSetError(where + ": '" + name + "' is not a marker of the set " + set.name + " (" + set.source +
+                         "; its markers: " + Join(set.markers) + ")");
+  }
+  if (set.weight.size() != set.markers.size()) set.weight.assign(set.num_markers(), 1.0);
+  if (set.off.size() != set.markers.size()) set.off.assign(set.num_markers(), false);
+  if (value == "off") {
+    if (m == set.left_shoulder || m == set.right_shoulder) {
+      throw MarkerSetError(where + ": " + set.markers[m] + " is a shoulder marker: the body frame of Eq. 4-6 needs it");
+    }
+    set.off[m] = true;
+  } else if (value == "on") {
+    set.off[m] = false;
+  } else {
+    const std::optional<double> w = ParseWeight(value);
+    if (!w) throw MarkerSetError(where + ": '" + value + "' is not off, on or a weight > 0");
+    set.weight[m] = *w;
+    set.off[m] = false;
+  }
+}
+
+std::vector<std::string> OffMarkers(const MarkerSet& set) {
+  std::vector<std::string> out;
+  for (int m = 0; m < set.num_markers(); ++m) {
+    if (m < static_cast<int>(set.off.size()) && set.off[m]) out.push_back(set.markers[m]);
+  }
+  return out;
 }
 
 std::string ShippedMarkerSetDirectory() { return ResourcePath("core/markersets"); }
@@ -367,6 +453,16 @@ bool MarkerMapping::has_shoulders(const MarkerSet& set) const {
     return m >= 0 && m < static_cast<int>(marker_column.size()) && marker_column[m] >= 0;
   };
   return seen(set.left_shoulder) && seen(set.right_shoulder);
+}
+
+std::vector<int> PartColumns(const MarkerSet& set, const MarkerMapping& mapping, std::initializer_list<BodyPart> parts) {
+  std::vector<int> columns;
+  for (int m = 0; m < set.num_markers(); ++m) {
+    if (m < static_cast<int>(set.off.size()) && set.off[m]) continue;
+    if (m >= static_cast<int>(mapping.marker_column.size()) || mapping.marker_column[m] < 0) continue;
+    if (std::find(parts.begin(), parts.end(), set.marker_parts[m]) != parts.end()) columns.push_back(mapping.marker_column[m]);
+  }
+  return columns;
 }
 
 MarkerMapping MatchLabels(const MarkerSet& set, const std::vector<std::string>& labels) {

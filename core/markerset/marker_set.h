@@ -15,8 +15,14 @@
 ///     aliases:                     # optional: other spelling -> marker name
 ///       LFRA: LFRM
 ///     optional: [LUPA, RUPA]       # optional: markers trials often lack (no absence warning)
+///     weights: {RFHD: 0.5}         # optional: marker -> weight w > 0 of its residual (default 1)
+///     off: [RBAC]                  # optional: markers left out of calibration and IK
 ///     ignore: ['*Angles', 'PEL[OALP]', '\*[0-9]*']   # optional: glob patterns (see glob.h)
 ///     strip_prefix: true           # optional, default true: "male:LSHO" matches LSHO
+///
+/// A marker's weight w scales its squared residual (w |h - y|^2) in the calibration's chain fits
+/// (paper Section 4) and in the per-frame IK (Eq. 9); a marker that is off is treated as absent from
+/// every trial. A trial may override both (ApplyMarkerOverride, the tools' --marker NAME=off|on|W).
 ///
 /// Marker names are case-sensitive, non-empty, without blanks and without ':'. A label of a trial
 /// is matched (MatchLabels) in this order: its name as a marker or alias; the text after its last
@@ -24,6 +30,7 @@
 /// text after ':'); otherwise it is unmatched. Markers therefore win over ignore patterns.
 
 #include <array>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -59,6 +66,8 @@ struct MarkerSet {
   int left_shoulder = -1;   ///< marker index of the left shoulder marker (on the torso)
   int right_shoulder = -1;  ///< marker index of the right shoulder marker (on the torso)
   std::vector<bool> optional;        ///< per marker: whether a trial may lack it without warning
+  std::vector<double> weight;        ///< per marker: weight w > 0 of its residual (1 unless set)
+  std::vector<bool> off;             ///< per marker: left out of calibration and IK
   std::vector<MarkerAlias> aliases;  ///< other spellings, in file order
   std::vector<std::string> ignore;   ///< glob patterns of labels that are not markers
   bool strip_prefix = true;          ///< whether "subject:NAME" labels match NAME
@@ -82,8 +91,9 @@ struct MarkerSet {
 /// or malformed marker name; a marker in two parts (or twice in one); a missing `shoulders` field
 /// or one of its markers missing, not in the set, not on the torso, or both the same; an alias that
 /// is itself a marker, whose target is not a marker, or listed twice; an optional marker that is not
-/// a marker of the set or is listed twice; a malformed ignore pattern;
-/// a non-boolean strip_prefix. Body parts with fewer than 3 markers go to `warnings`.
+/// a marker of the set or is listed twice; a weight for a marker not in the set, listed twice, or not
+/// a finite number > 0; an off marker not in the set, listed twice, or a shoulder marker (Eq. 4-6
+/// needs both); a malformed ignore pattern; a non-boolean strip_prefix. Body parts with fewer than 3 markers go to `warnings`.
 MarkerSet ParseMarkerSet(const std::string& yaml_text, const std::string& source);
 
 /// Reads and validates a marker set. `path_or_name` is a path to a YAML file, or the bare name of a
@@ -91,6 +101,15 @@ MarkerSet ParseMarkerSet(const std::string& yaml_text, const std::string& source
 /// looked up in ShippedMarkerSetDirectory(). Throws MarkerSetError as ParseMarkerSet does, and for
 /// an unreadable file or an unknown shipped name (the message lists the shipped names).
 MarkerSet LoadMarkerSet(const std::string& path_or_name);
+
+/// Applies one per-trial override `spec` to `set`: "NAME=off" switches the marker off, "NAME=on" on
+/// again, "NAME=W" (a finite number > 0) sets its weight and switches it on. NAME is a marker of
+/// the set or an alias. Throws MarkerSetError naming the spec for a malformed spec, an unknown
+/// marker (the message lists the set's markers), a bad weight, or a shoulder marker switched off.
+void ApplyMarkerOverride(MarkerSet& set, const std::string& spec);
+
+/// The markers of `set` that are off, in set order.
+std::vector<std::string> OffMarkers(const MarkerSet& set);
 
 /// The file LoadMarkerSet reads for `path_or_name` (whether or not it exists).
 std::string MarkerSetPath(const std::string& path_or_name);
@@ -134,6 +153,9 @@ struct MarkerMapping {
   /// Whether both shoulder markers are in the trial.
   bool has_shoulders(const MarkerSet& set) const;
 };
+
+/// The trial columns of the markers of `set` on `parts` that the trial has and that are not off.
+std::vector<int> PartColumns(const MarkerSet& set, const MarkerMapping& mapping, std::initializer_list<BodyPart> parts);
 
 /// Matches trial labels (e.g. MarkerTrial::labels) to the markers of `set` as described at the top
 /// of this file. Blanks around labels are ignored. Never throws for any label list.
