@@ -29,8 +29,9 @@ Sections 3-5) and writes it as YAML (atomically), with a scaled URDF beside it.
                          (repeatable; overrides the marker set's weights and off list)
   --zero FILE[:A-B]      reference trial, C3D or TRC; frames A-B in the file's numbering
                          (default: the stillest 0.5 s window in the reference pose, reported)
-  --pose NAME|FILE       reference pose: zero (DB's zero, arms down), tpose, apose, or a YAML
-                         file of joint angles in degrees (default zero)
+  --pose NAME|FILE       reference pose: zero (DB's zero, arms down), tpose, apose, a YAML file
+                         of joint angles in degrees, or auto (default): the named pose held in
+                         the stillest window, reported
   --rom FILE[:A-B]       range-of-motion trial (may be the zero trial's file; default all frames)
   --reuse MODEL          keep the axis locations of an earlier model (Section 5); no --rom
   --symmetric            left and right axis locations mirror each other
@@ -179,7 +180,7 @@ void PrintMarkerResiduals(const mimic::PerformerModel& model, const mimic::Marke
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string markerset, pose = "zero", out, urdf, reuse, up = "auto";
+  std::string markerset, pose = "auto", out, urdf, reuse, up = "auto";
   std::vector<std::string> overrides;
   bool allow_implausible = false;
   FileRange zero, rom;

@@ -2,10 +2,12 @@
 // the same estimator the ik node runs.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "core/capture/capture_file.h"
 #include "core/convert/convert.h"
@@ -24,14 +26,27 @@ joints in the model's order (rad).
   --in FILE          C3D or TRC trial
   --out FILE         joint trajectory CSV (written atomically)
   --limits human|db  joint-angle bounds: the performer's (default) or DB's stricter ones
-  --markerset NAME   match the trial's labels through a marker set (aliases, prefixes)
+  --markerset NAME   match the trial's labels through a marker set (aliases, prefixes), with its
+                     marker weights and off list (default: labels matched by the model's names,
+                     unit weights)
+  --marker NAME=off|on|W
+                     this trial: leave a marker out, put it back, or weigh its residual by W
+                     (repeatable; needs --markerset or the set named in the model)
   --solver tiny|ceres
   --max-rms-mm MM    a frame whose RMS marker residual stays above this after re-initialisation
                      fails (default 50; real performers on DB's limited structure may need more)
   --report DIR       per-frame residual and iteration series (the paper's Fig. 4 and 5) as CSV,
                      and PNG plots when python3 with matplotlib is present
-  --trc-y-up         the TRC trial is Y up (OpenSim)
+  --up auto|+x|-x|+y|-y|+z|-z
+                     which axis of the trial points up (default auto: detected from the model's
+                     head and shoulder markers above its foot markers, and reported)
+  --trc-y-up         the trial is Y up (OpenSim): the same as --up +y
   -h, --help         this text
+
+The summary gives the per-frame RMS marker residual (median, 95th percentile, max) and, per model
+marker, its RMS and max residual and the share of frames it is visible in.
+Exit status: 0 every frame solved; 3 some frames failed (or every frame: the summary says so);
+1 bad input; 2 bad usage.
 )";
 
 void Progress(int done, int total) {
@@ -46,9 +61,9 @@ void Progress(int done, int total) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string model_path, in, out, limits = "human", markerset, solver = "tiny", report;
+  std::string model_path, in, out, limits = "human", markerset, solver = "tiny", report, up = "auto";
+  std::vector<std::string> overrides;
   double max_rms_mm = 50.0;
-  mimic::TrcOptions trc;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -75,7 +90,15 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    else if (a == "--trc-y-up") trc.y_up_to_z_up = true;
+    else if (a == "--trc-y-up") up = "+y";
+    else if (a == "--up") {
+      up = value();
+      if (up != "auto" && up != "+x" && up != "-x" && up != "+y" && up != "-y" && up != "+z" && up != "-z") {
+        std::cerr << "mimic-convert: --up: expected auto, +x, -x, +y, -y, +z or -z, got '" << up << "'\n";
+        return 2;
+      }
+    }
+    else if (a == "--marker") overrides.push_back(value());
     else {
       std::cerr << "mimic-convert: unknown option '" << a << "'\n(see mimic-convert --help)\n";
       return 2;
@@ -95,34 +118,91 @@ int main(int argc, char** argv) {
   }
   try {
     const mimic::PerformerModel model = mimic::LoadPerformerModel(model_path);
-    const mimic::MarkerTrial trial = mimic::ReadCaptureFile(in, trc);
+    mimic::MarkerTrial trial = mimic::ReadCaptureFile(in);
     for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
     std::unique_ptr<mimic::MarkerSet> set;
+    if (markerset.empty() && !overrides.empty()) {
+      if (model.source.markerset.empty()) throw std::runtime_error("--marker needs --markerset (the model names no marker set)");
+      markerset = model.source.markerset;
+    }
     if (!markerset.empty()) set = std::make_unique<mimic::MarkerSet>(mimic::LoadMarkerSet(markerset));
-    const std::vector<int> columns = mimic::ModelColumns(model, trial, set.get());
-    int missing = 0;
+    for (const std::string& spec : overrides) mimic::ApplyMarkerOverride(*set, spec);
+    std::vector<int> columns = mimic::ModelColumns(model, trial, set.get());
+
+    // the up axis, from the model's head and shoulder markers above its foot markers
+    std::vector<int> upper, lower;
     for (size_t i = 0; i < columns.size(); ++i) {
+      const mimic::BodyPart p = model.markers[i].part;
+      if (columns[i] < 0) continue;
+      if (p == mimic::BodyPart::kHead || p == mimic::BodyPart::kTorso) upper.push_back(columns[i]);
+      if (p == mimic::BodyPart::kLeftFoot || p == mimic::BodyPart::kRightFoot) lower.push_back(columns[i]);
+    }
+    std::cerr << mimic::OrientTrial(trial, up, upper, lower) << "\n";
+
+    // the marker set's weights and off list (with this trial's overrides)
+    mimic::IkOptions options;
+    int missing = 0, off = 0;
+    for (size_t i = 0; i < columns.size(); ++i) {
+      const int k = set ? set->MarkerIndex(model.markers[i].name) : -1;
+      if (k >= 0 && set->off[k]) {
+        columns[i] = -1;
+        ++off;
+        std::cerr << "marker " << model.markers[i].name << " is off\n";
+        continue;
+      }
       if (columns[i] < 0) {
         std::cerr << "warning: " << in << " lacks the model's marker " << model.markers[i].name << "\n";
         ++missing;
       }
     }
-    mimic::IkOptions options;
+    if (set) {
+      options.marker_weights.assign(columns.size(), 1.0);
+      for (size_t i = 0; i < columns.size(); ++i) {
+        const int k = set->MarkerIndex(model.markers[i].name);
+        if (k >= 0) options.marker_weights[i] = set->weight[k];
+      }
+      if (std::all_of(options.marker_weights.begin(), options.marker_weights.end(), [](double w) { return w == 1.0; })) {
+        options.marker_weights.clear();
+      }
+    }
     options.bounds = limits == "db" ? mimic::IkBounds::kDb : mimic::IkBounds::kHuman;
     options.solver = solver == "ceres" ? mimic::IkSolver::kCeres : mimic::IkSolver::kTiny;
     options.max_rms_residual = max_rms_mm * 1e-3;
     const mimic::ConvertedTrial c = mimic::ConvertTrial(model, trial, columns, options, Progress);
     mimic::WriteJointsCsv(c, trial, model.kinematics, out);
     const mimic::ConvertSummary s = mimic::Summarise(c, model.kinematics, options.bounds);
-    std::printf("%s: %d frames at %.1f Hz, %zu of %zu model markers\n", in.c_str(), s.frames, trial.rate_hz,
-                columns.size() - missing, columns.size());
+    std::printf("%s: %d frames at %.1f Hz, %zu of %zu model markers%s\n", in.c_str(), s.frames, trial.rate_hz,
+                columns.size() - missing - off, columns.size(),
+                off ? (" (" + std::to_string(off) + " off)").c_str() : "");
     std::printf("  status: %d ok, %d re-initialised, %d held, %d failed\n", s.ok, s.reinitialised, s.held, s.failed);
-    std::printf("  marker residual (per-frame median): median %.2f mm, 95th percentile %.2f mm\n",
-                s.residual_median * 1e3, s.residual_p95 * 1e3);
-    std::printf("  iterations per frame: median %.0f, mean %.1f (the paper: 7 and 10)\n", s.iterations_median,
-                s.iterations_mean);
+    if (s.solved() == 0) {
+      std::printf("  every frame failed: no marker residual (the model does not fit this trial: wrong model, marker set "
+                  "or up axis?)\n");
+    } else {
+      std::printf("  marker RMS per frame: median %.2f mm, 95th percentile %.2f mm, max %.2f mm; over all markers "
+                  "%.2f mm\n", s.rms_median * 1e3, s.rms_p95 * 1e3, s.rms_max * 1e3, s.rms_pooled * 1e3);
+      std::printf("  marker residual (per-frame median): median %.2f mm, 95th percentile %.2f mm\n",
+                  s.residual_median * 1e3, s.residual_p95 * 1e3);
+      std::printf("  iterations per frame: median %.0f, mean %.1f (the paper: 7 and 10)\n", s.iterations_median,
+                  s.iterations_mean);
+    }
     std::printf("  solve time per frame: median %.1f us, p99 %.1f us\n", s.solve_median * 1e6, s.solve_p99 * 1e6);
     std::printf("  joints outside the %s limits: %d\n", limits.c_str(), s.joints_outside_limits);
+    if (s.solved() > 0) {
+      // per marker, worst first (unweighted residuals over the solved frames)
+      std::vector<mimic::MarkerResidualStats> markers = mimic::MarkerResiduals(model, trial, columns, c, options.absurd_coordinate);
+      std::stable_sort(markers.begin(), markers.end(), [](const auto& a, const auto& b) {
+        return (a.frames_solved ? a.rms : -1.0) > (b.frames_solved ? b.rms : -1.0);
+      });
+      std::printf("  %-16s %9s %9s %8s\n", "marker", "RMS (mm)", "max (mm)", "visible");
+      for (const mimic::MarkerResidualStats& m : markers) {
+        if (m.frames_solved == 0) {
+          std::printf("  %-16s %9s %9s %7.0f%%\n", m.name.c_str(), "-", "-", 100.0 * m.visible);
+        } else {
+          std::printf("  %-16s %9.1f %9.1f %7.0f%%\n", m.name.c_str(), m.rms * 1e3, m.max * 1e3, 100.0 * m.visible);
+        }
+      }
+    }
     std::printf("wrote %s\n", out.c_str());
     if (!report.empty()) {
       std::filesystem::create_directories(report);

@@ -17,10 +17,11 @@ constexpr const char* kUsage = R"(usage: mimic-inspect FILE [--markerset NAME|PA
 
 Prints what a capture file (C3D or TRC) holds: vendor, processor type, storage, rate, frames,
 duration, units, the warnings of reading it; each label with the marker and body part it matches
-in a marker set; and per label the percentage of frames it is missing, its number of gaps and its
-longest gap (frames and seconds).
+in a marker set, and the file's up axis found from them (head and shoulders above the feet); and
+per label the percentage of frames it is missing, its number of gaps and its longest gap (frames
+and seconds).
 
-  --markerset NAME|PATH  marker set (shipped: cmu, plug_in_gait, synthetic; or a YAML file).
+  --markerset NAME|PATH  marker set (shipped: cmu, opensim, plug_in_gait, synthetic; or a YAML file).
                          Default: the shipped set that matches the most labels, if any.
   --trc-y-up             TRC input is Y up (OpenSim): rotate into mimic's z-up world
   -h, --help             this text
@@ -224,6 +225,20 @@ int main(int argc, char** argv) {
     if (set) {
       const mimic::MarkerMapping mapping = mimic::MatchLabels(*set, trial.labels);
       PrintMarkerSet(*set, mapping, how);
+      if (config.trc_y_up) {
+        std::cout << "up axis: +y (given; rotated into mimic's z-up world)\n";
+      } else {
+        // which file axis points up: the head and shoulder markers above the feet
+        using BP = mimic::BodyPart;
+        try {
+          const mimic::UpAxis up = mimic::DetectUpAxis(trial, mimic::PartColumns(*set, mapping, {BP::kHead, BP::kTorso}),
+                                                       mimic::PartColumns(*set, mapping, {BP::kLeftFoot, BP::kRightFoot}));
+          std::cout << "up axis: detected " << up.Describe()
+                    << (up.axis == "+z" ? "" : "; calibrate and convert rotate it into mimic's z-up world") << "\n";
+        } catch (const mimic::CaptureFileError& e) {
+          std::cout << "up axis: not detected (" << e.what() << ")\n";
+        }
+      }
       PrintLabels(trial, &*set, &mapping);
     } else {
       std::cout << "\nmarker set: none (no shipped set matches any label; --markerset picks one)\n";

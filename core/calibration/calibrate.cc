@@ -52,6 +52,32 @@ void Log(const CalibrationOptions& o, const std::string& line) {
   if (o.log) o.log(line);
 }
 
+// Options with reference_pose "auto" resolved: of the named poses the performer holds in a still
+// window of the reference trial (or of its frames given), the one with the stillest window (zero,
+// tpose, apose on a tie). Throws CalibrationError with each pose's problem when none is held.
+CalibrationOptions ResolvePose(const MarkerTrial& trial, const LabelledMarkers& markers, const CalibrationOptions& o) {
+  if (o.reference_pose != "auto") return o;
+  CalibrationOptions out = o;
+  std::string best, problems;
+  double best_speed = 0.0;
+  for (const char* pose : {"zero", "tpose", "apose"}) {
+    out.reference_pose = pose;
+    try {
+      const FrameWindow w = ReferenceWindow(trial, markers, out);
+      if (best.empty() || w.mean_speed < best_speed) {
+        best = pose;
+        best_speed = w.mean_speed;
+      }
+    } catch (const CalibrationError& e) {
+      problems += std::string(problems.empty() ? "" : "; ") + pose + ": " + e.what();
+    }
+  }
+  if (best.empty()) throw CalibrationError("the reference trial holds none of the poses zero, tpose, apose: " + problems);
+  out.reference_pose = best;
+  Log(o, "reference pose: " + best + " (detected: the stillest window that holds a named pose)");
+  return out;
+}
+
 // Harrington's hip joint centres (anthropometry.h) where the ROM trial cannot locate the hips:
 // gait trials abduct the hips too little for the lateral coordinate of the hip-abduction axis
 // (Piazza et al. 2004), so that axis is held at the prediction instead of estimated. The hip
@@ -99,11 +125,12 @@ void ScaleDbAxesToPerformer(KinematicModel& model, const ZeroConfiguration& zero
 }
 
 PerformerModel Calibrate(const KinematicModel& db, const MarkerTrial& zero_trial, const LabelledMarkers& markers_in,
-                         const MarkerTrial& rom_trial_in, const LabelledMarkers& rom_markers_in, const CalibrationOptions& o,
-                         CalibrationNotes* notes) {
+                         const MarkerTrial& rom_trial_in, const LabelledMarkers& rom_markers_in,
+                         const CalibrationOptions& options, CalibrationNotes* notes) {
   if (rom_markers_in.names != markers_in.names || rom_markers_in.parts != markers_in.parts) {
     throw CalibrationError(rom_trial_in.source + ": its markers are not those of the reference trial " + zero_trial.source);
   }
+  const CalibrationOptions o = ResolvePose(zero_trial, markers_in, options);
   const Eigen::VectorXd theta_ref = LoadPose(db, o.reference_pose);
   CalibrationNotes local_notes;
   CalibrationNotes& note = notes ? *notes : local_notes;
@@ -185,7 +212,8 @@ PerformerModel Calibrate(const KinematicModel& db, const MarkerTrial& zero_trial
 }
 
 PerformerModel ReuseModel(const PerformerModel& previous, const MarkerTrial& zero_trial, const LabelledMarkers& markers,
-                          const CalibrationOptions& o) {
+                          const CalibrationOptions& options) {
+  const CalibrationOptions o = ResolvePose(zero_trial, markers, options);
   const Eigen::VectorXd theta_ref = LoadPose(previous.kinematics, o.reference_pose);
   const FrameWindow window = ReferenceWindow(zero_trial, markers, o);
   const ZeroConfiguration zero = MeasureZeroConfiguration(zero_trial, markers, window);

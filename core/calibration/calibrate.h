@@ -16,7 +16,9 @@ namespace mimic {
 
 /// Options of a calibration, validated by Calibrate.
 struct CalibrationOptions {
-  std::string reference_pose = "zero";  ///< "zero", "tpose", "apose" or a YAML file of joint angles
+  /// "zero", "tpose", "apose", a YAML file of joint angles, or "auto": the named pose the performer
+  /// holds in the stillest window (reported through `log`)
+  std::string reference_pose = "zero";
   int zero_first = -1, zero_last = -1;  ///< reference frames (0-based, inclusive); -1: found automatically
   int rom_first = -1, rom_last = -1;    ///< ROM frames (0-based, inclusive); -1: the whole trial
   double min_reference_seconds = 0.5;   ///< the automatic reference window is at least this long

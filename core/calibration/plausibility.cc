@@ -78,7 +78,9 @@ ModelAssessment AssessModel(const PerformerModel& model, double noise, const Pla
                                     {"shoulder_tolerance", o.shoulder_tolerance}}) {
     if (!(value > 0.0)) throw std::invalid_argument(std::string("plausibility: ") + name + " must be > 0");
   }
+  if (!(o.noise_floor >= 0.0)) throw std::invalid_argument("plausibility: noise_floor must be >= 0");
   ModelAssessment a;
+  if (noise > 0.0) noise = std::max(noise, o.noise_floor);
   a.noise = noise;
 
   // each chain's fit against the noise

@@ -19,6 +19,9 @@ struct PlausibilityOptions {
   /// A chain whose RMS marker residual exceeds this multiple of the marker noise (RigidBodyNoise)
   /// has not fitted (a wrong basin, a mislabelled marker, a chain the markers cannot follow). > 1.
   double far_above_noise = 12.0;
+  /// (m) the noise is taken as at least this (when there is one): optical systems resolve markers to a few tenths of a
+  /// millimetre, and a noise-free (synthetic) trial must not make every chain "far above" it. >= 0.
+  double noise_floor = 0.0005;
   /// Left and right segments (and the two hips' and shoulders' distances from B's x-z plane) may
   /// differ by this fraction of their mean. > 0.
   double side_difference = 0.10;

@@ -1,13 +1,19 @@
-// Calibration on a real recording: HDM05 (Vicon, CMU-like markers), a T-pose for the first ~10 s
-// then arm and whole-body movements. Skipped when the shared recordings are absent.
+// Calibration on real recordings, skipped when the shared recordings are absent:
+// - HDM05 (Vicon, CMU-like markers), a T-pose for the first ~10 s then arm and whole-body movements;
+// - OpenSim's example data (gait2354 subject01, Hamner subject02: a static T-pose trial and a walk or
+//   run as the ROM), against OpenSim's own scaled models and IK (shared/data/opensim-models/README.md).
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "core/calibration/calibrate.h"
+#include "core/calibration/plausibility.h"
 #include "core/capture/capture_file.h"
+#include "core/convert/convert.h"
 #include "core/markerset/marker_set.h"
 
 namespace mimic {
@@ -60,6 +66,112 @@ TEST(CalibrationRealData, Hdm05TPoseGivesAnAdultsSegments) {
                 c.frames_used, c.rms_residual * 1000.0, c.iterations);
     EXPECT_LT(c.rms_residual, 0.03) << name;  // soft tissue: centimetres, not decimetres
   }
+}
+
+// ---- OpenSim's example data ----
+
+struct OpenSimCase {
+  const char* name;
+  const char* static_trial;
+  const char* motion_trial;
+  double opensim_hip_width;  ///< (m) between the hip joint centres of OpenSim's scaled model
+  double opensim_rms;        ///< (m) OpenSim's unit-weighted marker RMS on the same markers
+  std::vector<std::string> opensim_markers;  ///< the markers of OpenSim's IK setup
+};
+
+// The markers OpenSim's IK setups apply (Setup_IK.xml of each pipeline).
+std::vector<std::string> OpenSimMarkers(bool arms, bool top_head, bool left_bicep) {
+  std::vector<std::string> m = {"Sternum", "R.Acromium", "L.Acromium", "R.ASIS", "L.ASIS", "V.Sacral"};
+  if (top_head) m.push_back("Top.Head");
+  for (const char* side : {"R.", "L."}) {
+    for (const char* n : {"Thigh.Upper", "Thigh.Front", "Thigh.Rear", "Shank.Upper", "Shank.Front", "Shank.Rear", "Heel",
+                          "Midfoot.Sup", "Midfoot.Lat", "Toe.Lat", "Toe.Med", "Toe.Tip"}) {
+      m.push_back(std::string(side) + n);
+    }
+    if (!arms) continue;
+    for (const char* n : {"Bicep", "Elbow", "Wrist.Med", "Wrist.Lat"}) {
+      if (std::string(side) == "L." && std::string(n) == "Bicep" && !left_bicep) continue;
+      m.push_back(std::string(side) + n);
+    }
+  }
+  return m;
+}
+
+const OpenSimCase kGait2354{"gait2354", "gait2354/subject01_static.trc", "gait2354/subject01_walk1.trc", 0.171, 0.0198,
+                            OpenSimMarkers(false, true, true)};
+const OpenSimCase kHamner{"Hamner", "hamner/subject02_static.trc", "hamner/subject02_running.trc", 0.165, 0.0235,
+                          OpenSimMarkers(true, false, false)};
+
+// A trial read and turned into mimic's z-up world as the tools do (the up axis detected).
+MarkerTrial ReadUpright(const std::string& path, const MarkerSet& set) {
+  MarkerTrial trial = ReadCaptureFile(path);
+  const MarkerMapping mapping = MatchLabels(set, trial.labels);
+  const std::string line = OrientTrial(trial, "auto", PartColumns(set, mapping, {BodyPart::kHead, BodyPart::kTorso}),
+                                       PartColumns(set, mapping, {BodyPart::kLeftFoot, BodyPart::kRightFoot}));
+  std::printf("%s\n", line.c_str());
+  EXPECT_NE(line.find("detected +y"), std::string::npos) << line;  // OpenSim's files are Y up
+  return trial;
+}
+
+struct OpenSimResult {
+  PerformerModel model;
+  CalibrationNotes notes;
+  double rms = 0.0;  ///< (m) pooled marker RMS over OpenSim's markers, unit weights, the motion trial
+};
+
+// Calibrates as a user would with nothing but the marker set (pose and up axis detected), then
+// converts the motion trial with the model.
+OpenSimResult CalibrateOpenSim(const OpenSimCase& c) {
+  const std::string dir = DataDir() + "/mocap/opensim/";
+  const MarkerSet set = LoadMarkerSet("opensim");
+  const MarkerTrial zero = ReadUpright(dir + c.static_trial, set);
+  const MarkerTrial rom = ReadUpright(dir + c.motion_trial, set);
+  CalibrationOptions o;
+  o.reference_pose = "auto";
+  o.markerset = set.name;
+  o.log = [&](const std::string& line) { std::printf("%s: %s\n", c.name, line.c_str()); };
+  OpenSimResult r;
+  r.model = Calibrate(KinematicModel::Db(), zero, LabelsFromMarkerSet(set, MatchLabels(set, zero.labels)), rom,
+                      LabelsFromMarkerSet(set, MatchLabels(set, rom.labels)), o, &r.notes);
+  const std::vector<int> columns = ModelColumns(r.model, rom, &set);
+  const ConvertedTrial converted = ConvertTrial(r.model, rom, columns, IkOptions{});
+  const std::vector<MarkerResidualStats> stats = MarkerResiduals(r.model, rom, columns, converted);
+  r.rms = PooledRms(stats, c.opensim_markers);
+  const SegmentLengths s = MeasureSegments(r.model.kinematics);
+  const ModelAssessment a = AssessModel(r.model, r.notes.noise);
+  std::printf("%s: hip width %.3f m (OpenSim %.3f m), shoulder width %.3f m, marker RMS on OpenSim's %zu markers "
+              "%.1f mm (OpenSim %.1f mm), %s\n", c.name, s.hip_width, c.opensim_hip_width, s.shoulder_width,
+              c.opensim_markers.size(), r.rms * 1e3, c.opensim_rms * 1e3, a.plausible() ? "plausible" : "implausible:");
+  for (const std::string& p : a.problems) std::printf("  %s\n", p.c_str());
+  return r;
+}
+
+bool HaveOpenSimData() { return std::filesystem::exists(DataDir() + "/mocap/opensim/hamner/subject02_running.trc"); }
+
+TEST(CalibrationRealData, Gait2354HipWidthWithinTwentyPercentOfOpenSims) {
+  if (!HaveOpenSimData()) GTEST_SKIP() << "OpenSim example data absent under " << DataDir() << "/mocap/opensim";
+  const OpenSimResult r = CalibrateOpenSim(kGait2354);
+  EXPECT_EQ(r.model.source.reference_pose, "tpose");  // the static trial's arms are out
+  const double hip = MeasureSegments(r.model.kinematics).hip_width;
+  EXPECT_NEAR(hip, kGait2354.opensim_hip_width, 0.2 * kGait2354.opensim_hip_width);
+  // the walk abducts the hips by a few degrees only: their abduction axes come from the pelvis
+  EXPECT_LT(r.notes.hip_abduction_range_deg[0], 30.0);
+  EXPECT_EQ(r.notes.held_joints.size(), 2u);
+  // the target is OpenSim's 19.8 mm; the torso's acromion markers (raised in the T-pose, lowered in
+  // the walk) keep mimic above it (README, calibration): within 10 % here
+  EXPECT_LE(r.rms, 1.1 * kGait2354.opensim_rms);
+}
+
+TEST(CalibrationRealData, HamnerLeavesTheMislabelledLeftBicepOutAndFindsTheHips) {
+  if (!HaveOpenSimData()) GTEST_SKIP() << "OpenSim example data absent under " << DataDir() << "/mocap/opensim";
+  const OpenSimResult r = CalibrateOpenSim(kHamner);
+  ASSERT_EQ(r.notes.left_out.size(), 1u);
+  EXPECT_EQ(r.notes.left_out[0].rfind("L.Bicep:", 0), 0u) << r.notes.left_out[0];
+  EXPECT_LT(r.model.MarkerIndex("L.Bicep"), 0);
+  EXPECT_GE(r.model.MarkerIndex("R.Bicep"), 0);
+  const double hip = MeasureSegments(r.model.kinematics).hip_width;
+  EXPECT_NEAR(hip, kHamner.opensim_hip_width, 0.2 * kHamner.opensim_hip_width);
+  // the marker RMS against OpenSim's 23.5 mm is printed above; the arm chains decide it
 }
 
 }  // namespace

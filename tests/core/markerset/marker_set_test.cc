@@ -51,9 +51,9 @@ bool AnyContains(const std::vector<std::string>& messages, const std::string& a,
 
 // ---- the shipped sets ----
 
-TEST(ShippedMarkerSets, AllThreeAreShipped) {
+TEST(ShippedMarkerSets, AllFourAreShipped) {
   const std::vector<std::string> names = ShippedMarkerSets();
-  for (const char* expected : {"cmu", "plug_in_gait", "synthetic"}) {
+  for (const char* expected : {"cmu", "opensim", "plug_in_gait", "synthetic"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
   }
 }
@@ -343,7 +343,7 @@ TEST_F(MarkerSetFile, MissingFileAndUnknownShippedName) {
   } catch (const MarkerSetError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("unknown marker set 'no_such_set'"), std::string::npos) << m;
-    EXPECT_NE(m.find("cmu, plug_in_gait, synthetic"), std::string::npos) << m;
+    EXPECT_NE(m.find("cmu, opensim, plug_in_gait, synthetic"), std::string::npos) << m;
   }
   EXPECT_EQ(MarkerSetPath("cmu"), ShippedMarkerSetDirectory() + "/cmu.yaml");
   EXPECT_EQ(MarkerSetPath("x/cmu"), "x/cmu");
@@ -507,6 +507,122 @@ TEST(MatchLabels, CmuSetOnPlugInGaitLabelsReportsWhatIsMissing) {
   EXPECT_TRUE(AnyContains(mapping.warnings, "2 labels match no marker", "LASI, RASI"));
   EXPECT_TRUE(AnyContains(mapping.warnings, "body part pelvis has 0 of its 4 markers"));
   EXPECT_TRUE(AnyContains(mapping.warnings, "marker set 'cmu' (" + set.source + ")"));
+}
+
+
+// ---- weights, off, and per-trial overrides ----
+
+TEST(MarkerWeights, DefaultsAreUnitWeightAndOn) {
+  const MarkerSet set = ParseMarkerSet(kValidYaml, "test.yaml");
+  ASSERT_EQ(set.weight.size(), set.markers.size());
+  ASSERT_EQ(set.off.size(), set.markers.size());
+  for (int m = 0; m < set.num_markers(); ++m) {
+    EXPECT_EQ(set.weight[m], 1.0);
+    EXPECT_FALSE(set.off[m]);
+  }
+  EXPECT_TRUE(OffMarkers(set).empty());
+}
+
+TEST(MarkerWeights, WeightsAndOffAreRead) {
+  const MarkerSet set = ParseMarkerSet(std::string(kValidYaml) + "weights: {RFHD: 0.5, SACR: 10}\noff: [BHD]\n", "t.yaml");
+  EXPECT_EQ(set.weight[set.MarkerIndex("RFHD")], 0.5);
+  EXPECT_EQ(set.weight[set.MarkerIndex("SACR")], 10.0);
+  EXPECT_EQ(set.weight[set.MarkerIndex("LFHD")], 1.0);
+  EXPECT_TRUE(set.off[set.MarkerIndex("BHD")]);
+  EXPECT_EQ(OffMarkers(set), std::vector<std::string>{"BHD"});
+}
+
+TEST(MarkerWeights, BadWeightsAndOffListsAreNamed) {
+  const std::string base = kValidYaml;
+  EXPECT_NE(ErrorOf(base + "weights: {XX: 1}\n").find("test.yaml: weights.XX: 'XX' is not a marker"), std::string::npos)
+      << ErrorOf(base + "weights: {XX: 1}\n");
+  for (const char* bad : {"0", "-1", "abc", ".nan", "inf"}) {
+    const std::string e = ErrorOf(base + "weights: {RFHD: " + bad + "}\n");
+    EXPECT_NE(e.find("weights.RFHD: weight '"), std::string::npos) << bad << ": " << e;
+  }
+  EXPECT_NE(ErrorOf(base + "weights: [RFHD]\n").find("weights: expected a map"), std::string::npos);
+  EXPECT_NE(ErrorOf(base + "off: [XX]\n").find("off[0]: 'XX' is not a marker"), std::string::npos);
+  EXPECT_NE(ErrorOf(base + "off: [BHD, BHD]\n").find("off[1]: marker 'BHD' listed twice"), std::string::npos);
+  EXPECT_NE(ErrorOf(base + "off: [LSHO]\n").find("off[0]: 'LSHO' is a shoulder marker"), std::string::npos);
+  EXPECT_NE(ErrorOf(base + "off: BHD\n").find("off: expected a list"), std::string::npos);
+}
+
+TEST(MarkerOverride, OffOnAndWeightByNameOrAlias) {
+  MarkerSet set = LoadMarkerSet("cmu");
+  ApplyMarkerOverride(set, "LFIN=off");
+  EXPECT_TRUE(set.off[set.MarkerIndex("LFIN")]);
+  ApplyMarkerOverride(set, "RBAK=0.25");  // an alias of RBAC
+  EXPECT_EQ(set.weight[set.MarkerIndex("RBAC")], 0.25);
+  ApplyMarkerOverride(set, "LFIN=on");
+  EXPECT_FALSE(set.off[set.MarkerIndex("LFIN")]);
+  ApplyMarkerOverride(set, "LFIN=off");
+  ApplyMarkerOverride(set, "LFIN=2");  // a weight switches it on again
+  EXPECT_FALSE(set.off[set.MarkerIndex("LFIN")]);
+  EXPECT_EQ(set.weight[set.MarkerIndex("LFIN")], 2.0);
+}
+
+TEST(MarkerOverride, BadSpecsAreNamed) {
+  MarkerSet set = LoadMarkerSet("cmu");
+  auto error = [&](const std::string& spec) {
+    try {
+      ApplyMarkerOverride(set, spec);
+    } catch (const MarkerSetError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("LFIN").find("marker override 'LFIN': expected NAME=off"), std::string::npos);
+  EXPECT_NE(error("=off").find("expected NAME=off"), std::string::npos);
+  EXPECT_NE(error("XYZ=off").find("'XYZ' is not a marker of the set cmu"), std::string::npos);
+  EXPECT_NE(error("XYZ=off").find("LFHD"), std::string::npos);  // the set's markers are listed
+  EXPECT_NE(error("LFIN=0").find("'0' is not off, on or a weight > 0"), std::string::npos);
+  EXPECT_NE(error("LFIN=maybe").find("'maybe' is not off, on or a weight"), std::string::npos);
+  EXPECT_NE(error("LSHO=off").find("LSHO is a shoulder marker"), std::string::npos);
+}
+
+TEST(PartColumns, TheColumnsOfAPartsMarkersThatAreOn) {
+  MarkerSet set = LoadMarkerSet("synthetic");
+  const std::vector<std::string> labels = {"LHEE", "C7", "RHEE", "LTOE", "LFHD"};
+  MarkerMapping mapping = MatchLabels(set, labels);
+  EXPECT_EQ(PartColumns(set, mapping, {BodyPart::kLeftFoot, BodyPart::kRightFoot}), (std::vector<int>{0, 3, 2}));
+  ApplyMarkerOverride(set, "LTOE=off");
+  EXPECT_EQ(PartColumns(set, mapping, {BodyPart::kLeftFoot}), (std::vector<int>{0}));
+  EXPECT_EQ(PartColumns(set, mapping, {BodyPart::kHead, BodyPart::kTorso}), (std::vector<int>{4, 1}));
+}
+
+// ---- OpenSim's example naming ----
+
+TEST(ShippedMarkerSets, OpenSimMatchesGait2354HamnerAndRajagopalLabels) {
+  const MarkerSet set = LoadMarkerSet("opensim");
+  // the 41 labels of the gait2354 and Hamner motion trials (shared/data/mocap/opensim/README.md)
+  const std::vector<std::string> gait = Split(
+      "R.ASIS L.ASIS V.Sacral R.Thigh.Upper R.Thigh.Front R.Thigh.Rear L.Thigh.Upper L.Thigh.Front L.Thigh.Rear "
+      "R.Shank.Upper R.Shank.Front R.Shank.Rear L.Shank.Upper L.Shank.Front L.Shank.Rear R.Heel R.Midfoot.Sup "
+      "R.Midfoot.Lat R.Toe.Tip L.Heel L.Midfoot.Sup L.Midfoot.Lat L.Toe.Tip Sternum R.Acromium L.Acromium R.Bicep "
+      "L.Bicep R.Elbow L.Elbow R.Wrist.Med R.Wrist.Lat L.Wrist.Med L.Wrist.Lat R.Toe.Lat R.Toe.Med L.Toe.Lat "
+      "L.Toe.Med R.Temple L.Temple Top.Head");
+  const MarkerMapping g = MatchLabels(set, gait);
+  EXPECT_EQ(g.num_matched(), 41);
+  EXPECT_TRUE(g.has_shoulders(set));
+  EXPECT_FALSE(AnyContains(g.warnings, "not in the trial")) << g.warnings[0];
+  EXPECT_EQ(set.marker_parts[set.MarkerIndex("Top.Head")], BodyPart::kHead);
+  EXPECT_EQ(set.marker_parts[set.MarkerIndex("L.Bicep")], BodyPart::kLeftUpperArm);
+  EXPECT_EQ(set.marker_parts[set.MarkerIndex("R.Wrist.Lat")], BodyPart::kRightLowerArm);
+  EXPECT_EQ(set.marker_parts[set.MarkerIndex("V.Sacral")], BodyPart::kPelvis);
+  // Rajagopal's static trial: its spellings by alias, its computed points ignored
+  const std::vector<std::string> rajagopal = Split(
+      "R.Shoulder L.Shoulder R.Clavicle L.Clavicle R.Biceps R.Elbow R.MElbow R.Forearm R.Wrist L.Biceps L.Elbow "
+      "L.MElbow L.Forearm L.Wrist R.ASIS L.ASIS R.PSIS S2 L.PSIS R.TH1 R.TH2 R.TH3 R.Knee R.MKnee R.SH1 R.SH2 R.SH3 "
+      "R.SH4 R.Ankle R.MAnkle R.Heel R.MT5 R.Toe L.TH1 L.TH2 L.TH3 L.TH4 L.Knee L.MKnee L.SH1 L.SH2 L.SH3 L.Ankle "
+      "L.MAnkle L.Heel L.MT5 L.Toe R_HJC L_HJC L.HeelGround L.ToeGround L.MT5Ground L.AnkleJoint L.AnkleJointGround "
+      "L.KneeJoint R.HeelGround R.ToeGround R.MT5Ground R.AnkleJoint R.AnkleJointGround R.KneeJoint MidASIS MidPSIS "
+      "MidClavicle");
+  const MarkerMapping r = MatchLabels(set, rajagopal);
+  EXPECT_EQ(r.num_matched(), 47);
+  EXPECT_TRUE(r.has_shoulders(set));
+  EXPECT_FALSE(AnyContains(r.warnings, "match no marker")) << r.warnings[0];
+  EXPECT_EQ(r.marker_column[set.MarkerIndex("L.Acromium")], 1);  // L.Shoulder
+  for (std::size_t c = 47; c < rajagopal.size(); ++c) EXPECT_EQ(r.labels[c].kind, LabelKind::kIgnored) << rajagopal[c];
 }
 
 }  // namespace
