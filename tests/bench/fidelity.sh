@@ -10,10 +10,11 @@
 #   tests/bench/fidelity.sh [SECONDS]          (tools/mimic bench fidelity [SECONDS])
 #
 # The real takes are calibrated as the README says (mimic-calibrate --markerset cmu --zero T --pose
-# tpose --rom T --symmetric --robust 15); the models are kept in $MIMIC_BENCH_CACHE (default
-# BUILD/bench/fidelity) and made again when the trial or mimic-calibrate is newer. A take whose file
-# is absent is skipped with a message. Needs a build (tools/mimic build); the logs and recordings stay
-# in the work folder it names.
+# tpose --rom T --symmetric --robust 15; --pose zero for a take that holds no T-pose); the models are
+# kept in $MIMIC_BENCH_CACHE (default BUILD/bench/fidelity) and made again when the trial or
+# mimic-calibrate is newer. The offline bound is BUILD/bin/mimic-feasible, or $MIMIC_FEASIBLE. A take
+# whose file is absent is skipped with a message. Needs a build (tools/mimic build); the logs and
+# recordings stay in the work folder it names.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="${MIMIC_BUILD_DIR:-$root/build}"
@@ -22,6 +23,7 @@ domain="${MIMIC_BENCH_DOMAIN:-151}"
 shared="${MIMIC_SHARED_DATA_DIR:-$root/../shared/data}"
 cache="${MIMIC_BENCH_CACHE:-$build/bench/fidelity}"
 bin="$build/bin"
+feasible="${MIMIC_FEASIBLE:-$bin/mimic-feasible}"
 [[ "$seconds" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "fidelity: SECONDS must be a number, got '$seconds'"; exit 2; }
 for exe in plant limiter ik replayer record fidelity calibrate; do
   [ -x "$bin/mimic-$exe" ] || { echo "fidelity: $bin/mimic-$exe is missing: build first (tools/mimic build)"; exit 2; }
@@ -33,16 +35,27 @@ echo "fidelity: ${seconds} s of each take on $(nproc) cores, load $(cut -d' ' -f
 recorder=""
 trap '[ -n "$recorder" ] && kill -INT "$recorder" 2>/dev/null; exit 1' INT TERM
 
-# model_for NAME TRIAL: a calibrated model of TRIAL in the cache (made when missing or older than its inputs)
+# model_for NAME TRIAL: a calibrated model of TRIAL in the cache (made when missing or older than its
+# inputs). The README's calibration holds a T-pose (--pose tpose); a take that holds none (CMU 135_02
+# starts with the arms hanging) is calibrated on DB's zero pose instead, and the bench says so.
 model_for() {
-  local name=$1 trial=$2 model="$cache/$1.yaml"
-  if [ ! -s "$model" ] || [ "$trial" -nt "$model" ] || [ "$bin/mimic-calibrate" -nt "$model" ]; then
-    echo "  calibrating $name: mimic-calibrate --markerset cmu --zero $trial --pose tpose --rom $trial --symmetric --robust 15" >&2
-    "$bin/mimic-calibrate" --markerset cmu --zero "$trial" --pose tpose --rom "$trial" --symmetric --robust 15 \
-      --out "$model" >"$cache/$name-calibration.txt" 2>&1 ||
-      { echo "  calibration of $name failed: $(tail -n 3 "$cache/$name-calibration.txt")" >&2; return 1; }
+  local name=$1 trial=$2 model="$cache/$1.yaml" pose
+  if [ -s "$model" ] && [ "$model" -nt "$trial" ] && [ "$model" -nt "$bin/mimic-calibrate" ]; then
+    echo "  $name: calibrated model $model ($(cat "$cache/$name.pose" 2>/dev/null) pose)" >&2
+    echo "$model"
+    return 0
   fi
-  echo "$model"
+  for pose in tpose zero; do
+    echo "  calibrating $name: mimic-calibrate --markerset cmu --zero $trial --pose $pose --rom $trial --symmetric --robust 15" >&2
+    if "$bin/mimic-calibrate" --markerset cmu --zero "$trial" --pose "$pose" --rom "$trial" --symmetric --robust 15 \
+        --out "$model" >"$cache/$name-calibration.txt" 2>&1; then
+      echo "$pose" >"$cache/$name.pose"
+      echo "$model"
+      return 0
+    fi
+    echo "  calibration with --pose $pose failed: $(tail -n 1 "$cache/$name-calibration.txt")" >&2
+  done
+  return 1
 }
 
 # field LINE NAME: the number after NAME in mimic-fidelity's "fidelity: ..." line
@@ -87,8 +100,8 @@ run_take() {
 
   # the offline bound on the performer's stream, and the ratio
   local bound="--" bound_text ratio0="--" ratiob="--"
-  if [ -x "$bin/mimic-feasible" ]; then
-    if "$bin/mimic-feasible" --in "$run/joints.csv" --out "$run/feasible.csv" >"$run/feasible.txt" 2>&1; then
+  if [ -x "$feasible" ]; then
+    if "$feasible" --in "$run/joints.csv" --out "$run/feasible.csv" >"$run/feasible.txt" 2>&1; then
       bound_text="$(grep '^feasible: ' "$run/feasible.txt" | tail -n 1)"
       bound="$(echo "$bound_text" | sed -nE 's/.*bound RMS ([0-9.]+) deg.*/\1/p')"
       if [ -n "$bound" ]; then
