@@ -14,7 +14,7 @@
 /// Fidelity (DESIGN section 10), when the model is given the joints to compare: body poses (capture
 /// instant, angles) and plant states (tick, measured angles) go into a LiveFidelity
 /// (core/fidelity/live_fidelity.h) over the same window, from the first tick that applies a tracking
-/// command. And the body poses the limiter would reject, as seen on mimic/body_pose: a non-finite
+/// command (one plant state in kFidelityRobotEvery). And the body poses the limiter would reject, as seen on mimic/body_pose: a non-finite
 /// angle, a capture stamp not after the previous pose's, a jump (a compared joint moving more than
 /// kJumpTolerance from one pose to the next).
 /// Header-only (tools/*.cc are each an executable).
@@ -341,6 +341,8 @@ class DashboardModel {
   static constexpr int64_t kRateWindowNs = 2'000'000'000;
   /// rad from one body pose to the next: a jump (the limiter's default jump tolerance).
   static constexpr double kJumpTolerance = 0.25;
+  /// Plant states compared for fidelity: one in this many.
+  static constexpr uint64_t kFidelityRobotEvery = 4;
 
   /// `window_s`: the sliding window of the latency, solver and fidelity statistics; `joint_names`:
   /// names of the joints in DB order (for saturated joints); `start_ns`: CLOCK_MONOTONIC at start;
@@ -414,7 +416,10 @@ class DashboardModel {
     sim_time_ = s.sim_time();
     // the robot's series from the first tick applying a tracking command (record_fidelity.h)
     if (!plant_tracking_seen_) plant_tracking_seen_ = s.stamps().capture_ns() != 0 && !s.transition();
-    if (fidelity_ && plant_tracking_seen_ && s.num_joints() == joint_names_.size()) {
+    // one plant state in kFidelityRobotEvery: at 420 Hz as often as the performer's frames, a quarter
+    // of the cost on the DDS thread (tests/bench/fidelity_benchmark)
+    if (fidelity_ && plant_tracking_seen_ && s.num_joints() == joint_names_.size() &&
+        plant_for_fidelity_++ % kFidelityRobotEvery == 0) {
       fidelity_->AddRobot(s.tick_ns(), std::span<const double>(s.position().data(), s.num_joints()));
     }
   }
@@ -664,6 +669,7 @@ class DashboardModel {
   std::vector<int> fidelity_joints_;
   std::unique_ptr<LiveFidelity> fidelity_;
   bool plant_tracking_seen_ = false;
+  uint64_t plant_for_fidelity_ = 0;
   DashboardView::BadPoseView bad_poses_;
   std::vector<double> previous_pose_;  // (joints) the previous pose that was not bad
   int64_t previous_capture_ns_ = 0;

@@ -277,13 +277,13 @@ def plot_fidelity_joints(pose, plant, fid, joints, path):
 
 def plot_fidelity_cdf(fid, lag, cdf, path):
     panels = 3 if cdf is not None and not np.all(np.isnan(cdf["marker_lag0_mm"])) else 2
-    fig, axes = plt.subplots(1, panels, figsize=(4.2 * panels, 4))
+    fig, axes = plt.subplots(1, panels, figsize=(4.8 * panels, 4.2))
     ax = axes[0]
     q = cdf["quantile"]
     ax.plot(cdf["joint_rms_lag0_deg"], q, "-", color="tab:red", label=f"lag 0 (RMS {fid['rms0_deg']:.2f} deg)")
     ax.plot(cdf["joint_rms_best_deg"], q, "-", color="tab:green",
             label=f"best lag {fid['lag_ms']:.1f} ms (RMS {fid['rms_best_deg']:.2f} deg)")
-    ax.set_xlabel("robot - performer, RMS over the mocap joints per tick, deg")
+    ax.set_xlabel("robot - performer, RMS over the joints per tick, deg", fontsize=8)
     ax.set_ylabel("fraction of PD ticks")
     ax.set_title("Joint error: cumulative distribution", fontsize=9)
     ax.grid(True, alpha=0.3)
@@ -291,7 +291,7 @@ def plot_fidelity_cdf(fid, lag, cdf, path):
     ax = axes[1]
     ax.plot(lag["lag_ms"], lag["rms_deg"], "-", color="tab:blue")
     ax.axvline(fid["lag_ms"], color="tab:green", linestyle=":")
-    ax.set_xlabel("lag, ms (robot compared with the performer that much earlier)")
+    ax.set_xlabel("lag, ms (the performer that much earlier)", fontsize=8)
     ax.set_ylabel("RMS, deg")
     ax.set_title(f"RMS against the lag: best {fid['lag_ms']:.1f} ms", fontsize=9)
     ax.grid(True, alpha=0.3)
@@ -303,7 +303,7 @@ def plot_fidelity_cdf(fid, lag, cdf, path):
                 label=f"best lag (median {m['median_best_mm']:.1f} mm)")
         ax.axvline(m["ik_median_mm"], color="gray", linestyle=":", label=f"ik residual {m['ik_median_mm']:.2f} mm")
         ax.set_xscale("log")
-        ax.set_xlabel("per-frame median marker error of the robot's posture, mm")
+        ax.set_xlabel("robot's posture: per-frame median marker error, mm", fontsize=8)
         ax.set_ylabel("fraction of frames")
         ax.set_title("Marker error: cumulative distribution", fontsize=9)
         ax.grid(True, which="both", alpha=0.3)

@@ -377,7 +377,7 @@ TEST_F(DashboardFidelityTest, TheLeadInBeforeTheFirstTrackingTickIsNotCompared) 
   const DashboardView v = model.Snapshot(kStart + 5 * kS);
   ASSERT_TRUE(v.fidelity.live.valid);
   EXPECT_NEAR(v.fidelity.live.lag, 0.040, 0.001);  // the zero postures of the lead-in did not count
-  EXPECT_LE(v.fidelity.live.compared, 3 * 400);
+  EXPECT_LE(v.fidelity.live.compared, 3 * 400 / 4);  // one plant state in 4
 }
 
 TEST_F(DashboardFidelityTest, BadPosesAreCountedByKind) {
