@@ -48,8 +48,9 @@ Sections 3-5) and writes it as YAML (atomically), with a scaled URDF beside it.
   --allow-implausible    write the model even when it is implausible (see below)
   -h, --help             this text
 
-The model is judged before it is written: each chain's fit against the marker noise (the rigid-
-body residual of the parts with 3 markers), left against right (10 %), segment lengths against
+The model is judged before it is written: each chain's fit against the marker noise (12 x the
+rigid-body residual of the parts with 3 markers) and the other chains (2.5 x their median), left
+against right (10 %), segment lengths against
 Winter's fractions of the stature (25 %), the hip width against Harrington's prediction from the
 pelvis markers (25 %), the shoulder centres against the shoulder markers (20 %). The per-marker
 residuals of the model over the ROM trial name the worst markers. A marker more than 0.25 m

@@ -87,8 +87,15 @@ void SeedHipAxes(KinematicModel& model, const ZeroConfiguration& zero, const Lab
                  AxisEstimationOptions& axes, CalibrationNotes& note) {
   const std::optional<PelvisLandmarks> pelvis = FindPelvisLandmarks(zero, markers);
   if (!pelvis) return;
-  const std::array<Eigen::Vector3d, 2> hjc = HarringtonHipCentres(*pelvis);
+  std::array<Eigen::Vector3d, 2> hjc = HarringtonHipCentres(*pelvis);
   const std::array<double, 2> range = HipAbductionRange(rom, first, last, zero, markers, hjc);
+  if (axes.symmetric) {
+    // mirrored axes share their parameters about B's x-z plane: centre the pair on it
+    const Eigen::Vector3d mean = 0.5 * (hjc[0] + hjc[1]);
+    const double half = 0.5 * (hjc[0].y() - hjc[1].y());
+    hjc[0] = {mean.x(), half, mean.z()};
+    hjc[1] = {mean.x(), -half, mean.z()};
+  }
   note.hip_abduction_range_deg = range;
   char line[320];
   for (int side = 0; side < 2; ++side) {

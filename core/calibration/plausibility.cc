@@ -72,6 +72,7 @@ double RigidBodyNoise(const MarkerTrial& trial, int first, int last, const Label
 
 ModelAssessment AssessModel(const PerformerModel& model, double noise, const PlausibilityOptions& o) {
   if (!(o.far_above_noise > 1.0)) throw std::invalid_argument("plausibility: far_above_noise must be > 1");
+  if (!(o.far_above_chains > 1.0)) throw std::invalid_argument("plausibility: far_above_chains must be > 1");
   for (const auto& [name, value] : {std::pair{"side_difference", o.side_difference},
                                     {"segment_tolerance", o.segment_tolerance},
                                     {"hip_tolerance", o.hip_tolerance},
@@ -83,7 +84,14 @@ ModelAssessment AssessModel(const PerformerModel& model, double noise, const Pla
   if (noise > 0.0) noise = std::max(noise, o.noise_floor);
   a.noise = noise;
 
-  // each chain's fit against the noise
+  // each chain's fit against the noise and against the other chains
+  std::vector<double> chain_rms;
+  for (const auto& [chain, report] : model.chains) chain_rms.push_back(report.rms_residual);
+  std::sort(chain_rms.begin(), chain_rms.end());
+  const double median_chain =
+      chain_rms.empty() ? 0.0
+                        : 0.5 * (chain_rms[(chain_rms.size() - 1) / 2] + chain_rms[chain_rms.size() / 2]);
+  const double far = std::max(o.far_above_noise * noise, o.far_above_chains * median_chain);
   for (const auto& [chain, report] : model.chains) {
     ChainVerdict v;
     v.chain = chain;
@@ -92,11 +100,12 @@ ModelAssessment AssessModel(const PerformerModel& model, double noise, const Pla
       v.ok = false;
       v.text = Format("did not converge (%s after %d iterations), RMS %.1f mm", report.termination.c_str(),
                       report.iterations, report.rms_residual * 1e3);
-    } else if (noise > 0.0 && report.rms_residual > o.far_above_noise * noise) {
+    } else if (noise > 0.0 && report.rms_residual > far) {
       v.ok = false;
-      v.text = Format("RMS %.1f mm, %.0f x the marker noise of %.1f mm (more than %.0f x): the fit failed "
-                      "(a wrong basin, a mislabelled marker, or markers the chain cannot follow)",
-                      report.rms_residual * 1e3, report.rms_residual / noise, noise * 1e3, o.far_above_noise);
+      v.text = Format("RMS %.1f mm, %.0f x the marker noise of %.1f mm and %.1f x the chains' median of %.1f mm "
+                      "(limit %.1f mm): the fit failed (a wrong basin, a mislabelled marker, or markers the chain "
+                      "cannot follow)", report.rms_residual * 1e3, report.rms_residual / noise, noise * 1e3,
+                      report.rms_residual / std::max(median_chain, 1e-12), median_chain * 1e3, far * 1e3);
     } else {
       v.text = noise > 0.0 ? Format("converged: RMS %.1f mm, %.1f x the marker noise of %.1f mm",
                                     report.rms_residual * 1e3, report.rms_residual / noise, noise * 1e3)

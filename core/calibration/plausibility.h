@@ -16,12 +16,17 @@ namespace mimic {
 
 /// The limits of plausibility, each validated by AssessModel.
 struct PlausibilityOptions {
-  /// A chain whose RMS marker residual exceeds this multiple of the marker noise (RigidBodyNoise)
-  /// has not fitted (a wrong basin, a mislabelled marker, a chain the markers cannot follow). > 1.
+  /// A chain whose RMS marker residual exceeds both this multiple of the marker noise
+  /// (RigidBodyNoise) and far_above_chains times the median RMS of the model's chains has not
+  /// fitted (a wrong basin, a mislabelled marker, markers the chain cannot follow). The second
+  /// term stands for the soft tissue, which moves a part's marker cluster against the bone without
+  /// deforming it, so the rigid-body residual does not see it: on real recordings every chain sits
+  /// 10-30 times above that residual (HDM05, OpenSim's examples), on clean synthetic data at it. > 1.
   double far_above_noise = 12.0;
+  double far_above_chains = 2.5;  ///< see far_above_noise; > 1
   /// (m) the noise is taken as at least this (when there is one): optical systems resolve markers to a few tenths of a
   /// millimetre, and a noise-free (synthetic) trial must not make every chain "far above" it. >= 0.
-  double noise_floor = 0.0005;
+  double noise_floor = 0.0002;
   /// Left and right segments (and the two hips' and shoulders' distances from B's x-z plane) may
   /// differ by this fraction of their mean. > 0.
   double side_difference = 0.10;

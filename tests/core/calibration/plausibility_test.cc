@@ -86,18 +86,27 @@ TEST(Plausibility, ChainVerdictsAgainstTheNoise) {
                            .termination = "CONVERGENCE"};
   m.chains["left_leg"] = {.frames_used = 100, .frames_skipped = 0, .rms_residual = 0.3 * kMm, .iterations = 101,
                           .termination = "NO_CONVERGENCE"};
-  const ModelAssessment a = AssessModel(m, 0.2 * kMm);
-  EXPECT_NEAR(a.noise, 0.5 * kMm, 1e-12);  // the noise floor
-  ASSERT_EQ(a.chains.size(), 3u);
+  m.chains["right_leg"] = {.frames_used = 100, .frames_skipped = 0, .rms_residual = 0.3 * kMm, .iterations = 9,
+                           .termination = "CONVERGENCE"};
+  const ModelAssessment a = AssessModel(m, 0.1 * kMm);
+  EXPECT_NEAR(a.noise, 0.2 * kMm, 1e-12);  // the noise floor
+  ASSERT_EQ(a.chains.size(), 4u);
   for (const ChainVerdict& v : a.chains) {
-    EXPECT_EQ(v.ok, v.chain == "left_arm") << v.chain << ": " << v.text;
+    EXPECT_EQ(v.ok, v.chain == "left_arm" || v.chain == "right_leg") << v.chain << ": " << v.text;
   }
-  EXPECT_TRUE(AnyContains(a.problems, "chain right_arm: RMS 8.0 mm, 16 x the marker noise")) << Join(a.problems);
+  EXPECT_TRUE(AnyContains(a.problems, "chain right_arm: RMS 8.0 mm, 40 x the marker noise")) << Join(a.problems);
   EXPECT_TRUE(AnyContains(a.problems, "chain left_leg: did not converge (NO_CONVERGENCE after 101")) << Join(a.problems);
   // with a noise of 1 mm the right arm's 8 mm is within 12 x
   const ModelAssessment b = AssessModel(m, 1.0 * kMm);
   EXPECT_FALSE(AnyContains(b.problems, "chain right_arm")) << Join(b.problems);
+  // soft tissue: when every chain sits at 20 mm, one at 40 mm is within 2.5 x their median
+  for (auto& [name, c] : m.chains) c = {.frames_used = 100, .rms_residual = 20 * kMm, .termination = "CONVERGENCE"};
+  m.chains["right_arm"].rms_residual = 40 * kMm;
+  EXPECT_TRUE(AssessModel(m, 1.0 * kMm).plausible()) << Join(AssessModel(m, 1.0 * kMm).problems);
+  m.chains["right_arm"].rms_residual = 60 * kMm;
+  EXPECT_TRUE(AnyContains(AssessModel(m, 1.0 * kMm).problems, "chain right_arm: RMS 60.0 mm"));
   EXPECT_THROW(AssessModel(m, kMm, PlausibilityOptions{.far_above_noise = 1.0}), std::invalid_argument);
+  EXPECT_THROW(AssessModel(m, kMm, PlausibilityOptions{.far_above_chains = 0.5}), std::invalid_argument);
 }
 
 TEST(DominantMarker, OneMarkerFarWorseThanTheRest) {
