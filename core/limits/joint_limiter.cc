@@ -4,6 +4,9 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
 namespace mimic {
 namespace {
 
@@ -18,7 +21,21 @@ double StopSpeed(double d, double a, double dt) {
   return std::sqrt(adt * adt + 2.0 * a * d) - adt;
 }
 
-constexpr double kMinPeriod = 1e-4;  // s; shorter sample spacings are taken as unknown
+constexpr double kMinPeriod = 1e-4;   // s; shorter sample spacings are taken as unknown
+constexpr double kFeasibleSlack = 1e-9;  // relative slack of the exact-landing test
+// Layer 1's penalties on a planned state beyond a limit, relative to the tracking error of one step
+// (both in rad^2): stiff enough that the plan respects the limits to a small fraction of the
+// tracking error, loose enough to keep the problem well conditioned. Layer 2 enforces the limits
+// exactly in any case.
+constexpr double kLimitPenalty = 1e3;
+// The solver's budget per joint and step: a few projected Newton steps from the last step's plan
+// (tests/bench/limiter_offline.sh: more iterations do not bring the commands nearer the performer).
+constexpr int kNewtonIterations = 4;
+constexpr double kPlanTolerance = 1e-3;  // of the acceleration limit: the plan has settled
+
+using BlockMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, JointLimiter::kMaxBlocks,
+                                  JointLimiter::kMaxBlocks>;
+using BlockVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, JointLimiter::kMaxBlocks, 1>;
 
 }  // namespace
 
@@ -30,6 +47,13 @@ void JointLimiterConfig::Validate() const {
   check(std::isfinite(hold_period) && hold_period > 0.0 && hold_period <= 1.0, "hold_period", "expected (0, 1] s");
   check(std::isfinite(nominal_period) && nominal_period >= kMinPeriod && nominal_period <= timeout, "nominal_period",
         "expected [1e-4 s, timeout]");
+  check(std::isfinite(preview) && preview >= 0.0 && preview <= 1.0, "preview", "expected [0, 1] s");
+  check(std::isfinite(horizon) && horizon >= 0.0 && horizon <= 1.0, "horizon", "expected [0, 1] s");
+  check(std::isfinite(prediction_window) && prediction_window >= 0.0 && prediction_window <= 0.5,
+        "prediction_window", "expected [0, 0.5] s");
+  check(std::isfinite(prediction_span) && prediction_span >= 0.0 && prediction_span <= 1.0, "prediction_span",
+        "expected [0, 1] s");
+  check(max_buffered >= 16 && max_buffered <= 65536, "max_buffered", "expected [16, 65536] targets");
 }
 
 JointLimiter::JointLimiter(const KinematicModel& db, const JointLimiterConfig& config)
@@ -52,10 +76,33 @@ JointLimiter::JointLimiter(const KinematicModel& db, const JointLimiterConfig& c
   }
   q_.assign(n, 0.0);
   v_.assign(n, 0.0);
-  target_.assign(n, 0.0);
-  prev_target_.assign(n, 0.0);
+  q_before_.assign(n, 0.0);
+  v_before_.assign(n, 0.0);
+  ring_.assign(static_cast<size_t>(config_.max_buffered) * n, 0.0);
+  ring_dt_.assign(static_cast<size_t>(config_.max_buffered), 0.0);
   saturations_.assign(n, {});
-  for (int j = 0; j < n; ++j) q_[j] = std::clamp(0.0, lower_[j], upper_[j]);
+  warm_.assign(n, {});
+  for (int j = 0; j < n; ++j) q_[j] = q_before_[j] = std::clamp(0.0, lower_[j], upper_[j]);
+
+  // the prediction's fit: x(tau) ~ c0 + c1 tau + c2 tau^2 / 2 over the newest fit_n_ samples at unit
+  // spacing (tau = 0, -1, ...), least squares; row 1 and 2 of the pseudo-inverse give c1 and c2
+  fit_n_ = static_cast<int>(std::lround(config_.prediction_window / config_.nominal_period)) + 1;
+  fit_n_ = std::clamp(fit_n_, 3, kMaxFit);
+  if (config_.prediction_window <= 0.0) fit_n_ = 0;
+  if (fit_n_ > 0) {
+    Eigen::MatrixXd V(fit_n_, 3);
+    for (int p = 0; p < fit_n_; ++p) {
+      const double tau = -p;
+      V(p, 0) = 1.0;
+      V(p, 1) = tau;
+      V(p, 2) = 0.5 * tau * tau;
+    }
+    const Eigen::MatrixXd P = (V.transpose() * V).ldlt().solve(V.transpose());
+    for (int p = 0; p < fit_n_; ++p) {
+      fit_vel_[p] = P(1, p);
+      fit_acc_[p] = P(2, p);
+    }
+  }
 }
 
 void JointLimiter::Reset(std::span<const double> q) {
@@ -66,8 +113,11 @@ void JointLimiter::Reset(std::span<const double> q) {
   for (int j = 0; j < num_joints(); ++j) {
     q_[j] = std::isfinite(q[j]) ? std::clamp(q[j], lower_[j], upper_[j]) : std::clamp(0.0, lower_[j], upper_[j]);
     v_[j] = 0.0;
+    q_before_[j] = q_[j];
+    v_before_[j] = 0.0;
+    warm_[j].fill(0.0);
   }
-  have_prev_target_ = false;
+  in_run_ = false;
 }
 
 bool JointLimiter::OnTarget(std::span<const double> target, int64_t sample_ns, int64_t now_ns) {
@@ -81,25 +131,53 @@ bool JointLimiter::OnTarget(std::span<const double> target, int64_t sample_ns, i
       return false;
     }
   }
+  // within a run, samples must come in order (a stale or repeated sample would move DB backwards)
+  if (in_run_ && sample_ns <= last_sample_ns_) {
+    ++out_of_order_;
+    return false;
+  }
   // the motion's step: the spacing of consecutive samples, unless the stream was interrupted
   double dt = nominal_period_;
-  if (have_prev_target_ && !holding_) {
+  if (in_run_) {
     const double spacing = static_cast<double>(sample_ns - last_sample_ns_) * 1e-9;
-    if (spacing >= kMinPeriod && spacing <= config_.timeout) {
+    if (spacing > config_.timeout) {
+      in_run_ = false;  // a gap: a new run from the current command
+    } else if (spacing >= kMinPeriod) {
       dt = spacing;
       nominal_period_ = spacing;
     }
   }
-  for (int j = 0; j < num_joints(); ++j) {
-    target_[j] = rule_[j] == NonMocapRule::kFromPose ? target[j] : 0.0;
+  if (!in_run_) {
+    in_run_ = true;
+    taken_ = 0;
+    lag_fixed_ = false;
+    lag_targets_ = 0;
+    run_start_ns_ = sample_ns;
   }
-  Step(dt);
-  std::copy(target_.begin(), target_.end(), prev_target_.begin());
-  have_prev_target_ = true;
+  for (int j = 0; j < num_joints(); ++j) {
+    Buffered(taken_, j) = rule_[j] == NonMocapRule::kFromPose ? target[j] : 0.0;
+  }
+  ring_dt_[Slot(taken_)] = dt;
+  ++taken_;
   last_sample_ns_ = sample_ns;
   last_target_now_ns_ = now_ns;
-  last_output_now_ns_ = now_ns;
   holding_ = false;
+
+  // the run's preview in targets: fixed once the newest target is `preview` after the first (to the
+  // nearest target), or when the buffer is as full as prediction allows
+  if (!lag_fixed_) {
+    const double span = static_cast<double>(sample_ns - run_start_ns_) * 1e-9;
+    const int room = config_.max_buffered - kMaxFit - 2;
+    if (config_.preview <= 0.0 || span >= config_.preview - 0.5 * dt || taken_ - 1 >= room) {
+      lag_fixed_ = true;
+      lag_targets_ = static_cast<int>(taken_ - 1);
+    }
+  }
+  command_ready_ = lag_fixed_;
+  if (!command_ready_) return true;
+  const int64_t index = taken_ - 1 - lag_targets_;
+  Step(index, ring_dt_[Slot(index)]);
+  last_output_now_ns_ = now_ns;
   started_ = true;
   return true;
 }
@@ -111,36 +189,227 @@ bool JointLimiter::OnIdle(int64_t now_ns) {
     if (now_ns - last_target_now_ns_ <= timeout_ns) return false;
     // silence: the plant has stopped at the last command; hold it there, at rest
     holding_ = true;
-    have_prev_target_ = false;
+    in_run_ = false;
   } else if (now_ns - last_output_now_ns_ < static_cast<int64_t>(config_.hold_period * 1e9)) {
     return false;
   }
+  std::copy(q_.begin(), q_.end(), q_before_.begin());
   std::fill(v_.begin(), v_.end(), 0.0);
+  std::fill(v_before_.begin(), v_before_.end(), 0.0);
+  for (auto& w : warm_) w.fill(0.0);
   period_ = config_.hold_period;
   saturated_mask_ = 0;
   last_output_now_ns_ = now_ns;
   return true;
 }
 
-void JointLimiter::Step(double dt) {
+void JointLimiter::Prepare(double dt, int steps) {
+  plan_dt_ = dt;
+  plan_steps_ = steps;
+  // blocks of 1, 1, 2, 2, 4, 4, ... steps; the last one runs to the end of the horizon
+  int b = 0, len = 1, in_block = 0, size_index = 0;
+  for (int i = 0; i < steps; ++i) {
+    block_of_[i] = b;
+    if (++in_block == len && b + 1 < kMaxBlocks) {
+      ++b;
+      in_block = 0;
+      if (++size_index % 2 == 0) len *= 2;
+    }
+  }
+  plan_blocks_ = block_of_[steps - 1] + 1;
+  // v_i = v + dt sum_{l <= i} u_blk(l);  q_i = q + dt sum_{l <= i} v_l  (the command's own rule)
+  for (int i = 0; i < steps; ++i) {
+    for (int c = 0; c < plan_blocks_; ++c) {
+      F_[i][c] = (i > 0 ? F_[i - 1][c] : 0.0) + (block_of_[i] == c ? dt : 0.0);
+      G_[i][c] = (i > 0 ? G_[i - 1][c] : 0.0) + dt * F_[i][c];
+    }
+  }
+  // the steps at which the plan is scored: every step at first, then sparser (each weighs for the
+  // steps up to the next one), as the blocks are
+  plan_points_ = 0;
+  for (int i = 0; i < steps;) {
+    const int gap = i < 4 ? 1 : i < 12 ? 2 : 4;
+    point_[plan_points_] = i;
+    weight_[plan_points_] = std::min(gap, steps - i);
+    ++plan_points_;
+    i += gap;
+  }
+  double largest = 0.0;
+  for (int r = 0; r < plan_blocks_; ++r) {
+    for (int c = 0; c < plan_blocks_; ++c) {
+      double s = 0.0;
+      for (int m = 0; m < plan_points_; ++m) s += weight_[m] * G_[point_[m]][r] * G_[point_[m]][c];
+      H0_[r][c] = s;
+    }
+    largest = std::max(largest, H0_[r][r]);
+  }
+  for (int r = 0; r < plan_blocks_; ++r) H0_[r][r] += 1e-9 * largest;
+}
+
+void JointLimiter::Predict(int j, int64_t index, int steps, double dt) {
+  const int64_t newest = taken_ - 1;
+  // the recent past's velocity and acceleration (rad/s, rad/s^2) at the newest target
+  double vel = 0.0, acc = 0.0;
+  if (fit_n_ > 0 && taken_ >= fit_n_) {
+    for (int p = 0; p < fit_n_; ++p) {
+      const double s = Buffered(newest - p, j);
+      vel += fit_vel_[p] * s;
+      acc += fit_acc_[p] * s;
+    }
+    vel /= dt;
+    acc /= dt * dt;
+  }
+  const double x_newest = Buffered(newest, j);
+  const double span = config_.prediction_span;
+  for (int i = 0; i < steps; ++i) {
+    const int64_t k = index + i;
+    if (k <= newest) {
+      x_[i] = Buffered(k, j);
+      continue;
+    }
+    const double tau = static_cast<double>(k - newest) * dt;
+    if (tau <= span) {
+      x_[i] = x_newest + vel * tau + 0.5 * acc * tau * tau;
+    } else {
+      x_[i] = x_newest + vel * span + 0.5 * acc * span * span + (vel + acc * span) * (tau - span);
+    }
+  }
+}
+
+double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
+  const double lo = lower_[j], hi = upper_[j], vmax = vmax_[j], amax = amax_[j];
+  const double q = q_[j], v = v_[j];
+  planned = false;
+  const int steps = std::min(kMaxSteps, static_cast<int>(std::ceil(config_.horizon / dt - 1e-9)));
+  if (steps <= 0) return (std::clamp(Buffered(index, j), lo, hi) - q) / dt;
+  Predict(j, index, steps, dt);
+
+  // the performer's motion over the horizon, clamped into the position limits and continued from
+  // the command: within DB's velocity and acceleration limits? Then it is the nearest DB can be.
+  {
+    bool feasible = true;
+    double y_prev = q, vel_prev = v;
+    for (int i = 0; i < steps && feasible; ++i) {
+      const double y = std::clamp(x_[i], lo, hi);
+      const double vel = (y - y_prev) / dt;
+      feasible = std::abs(vel) <= vmax * (1.0 + kFeasibleSlack) &&
+                 (amax <= 0.0 || std::abs(vel - vel_prev) <= amax * dt * (1.0 + kFeasibleSlack));
+      y_prev = y;
+      vel_prev = vel;
+    }
+    if (feasible) return (std::clamp(x_[0], lo, hi) - q) / dt;
+  }
+
+  // no: the plan nearest the performer (file comment, layer 1)
+  planned = true;
+  if (std::abs(dt - plan_dt_) > 1e-3 * dt || steps != plan_steps_) Prepare(dt, steps);
+  const int nb = plan_blocks_;
+  const double ubound = amax > 0.0 ? amax : 1e9;
+  const double mu_q = kLimitPenalty, mu_v = kLimitPenalty * dt * dt;
+  std::array<double, kMaxBlocks>& u = warm_[j];
+  for (int c = 0; c < nb; ++c) u[c] = std::clamp(u[c], -ubound, ubound);
+  BlockMatrix H(nb, nb);
+  BlockVector g(nb), delta(nb);
+  std::array<bool, kMaxBlocks> fixed{};
+  // the cost (rad^2) of a plan u, and, when asked, its Gauss-Newton Hessian and gradient: the
+  // tracking error and the penalties of the states beyond a limit (a piecewise quadratic)
+  auto evaluate = [&](const std::array<double, kMaxBlocks>& w, bool derivatives) {
+    double cost = 0.0;
+    if (derivatives) {
+      for (int r = 0; r < nb; ++r) {
+        for (int c = 0; c < nb; ++c) H(r, c) = H0_[r][c];
+        g[r] = 0.0;
+      }
+    }
+    for (int m = 0; m < plan_points_; ++m) {
+      const int i = point_[m];
+      const double wm = weight_[m];
+      double qi = q + (i + 1) * dt * v, vi = v;
+      for (int c = 0; c < nb; ++c) {
+        qi += G_[i][c] * w[c];
+        vi += F_[i][c] * w[c];
+      }
+      const double e = qi - x_[i];
+      const double over_q = qi > hi ? qi - hi : qi < lo ? qi - lo : 0.0;
+      const double over_v = vi > vmax ? vi - vmax : vi < -vmax ? vi + vmax : 0.0;
+      cost += 0.5 * wm * (e * e + mu_q * over_q * over_q + mu_v * over_v * over_v);
+      if (!derivatives) continue;
+      for (int c = 0; c < nb; ++c) g[c] += wm * (G_[i][c] * (e + mu_q * over_q) + mu_v * F_[i][c] * over_v);
+      if (over_q != 0.0) {
+        for (int r = 0; r < nb; ++r)
+          for (int c = 0; c < nb; ++c) H(r, c) += wm * mu_q * G_[i][r] * G_[i][c];
+      }
+      if (over_v != 0.0) {
+        for (int r = 0; r < nb; ++r)
+          for (int c = 0; c < nb; ++c) H(r, c) += wm * mu_v * F_[i][r] * F_[i][c];
+      }
+    }
+    return cost;
+  };
+  // projected Newton with backtracking: every accepted step lowers the cost
+  std::array<double, kMaxBlocks> trial{};
+  double cost = evaluate(u, true);
+  for (int it = 0; it < kNewtonIterations; ++it) {
+    ++plan_iterations_;
+    // the acceleration bounds: a block at its bound whose gradient pushes outwards stays there
+    for (int c = 0; c < nb; ++c) {
+      fixed[c] = (u[c] >= ubound && g[c] < 0.0) || (u[c] <= -ubound && g[c] > 0.0);
+      if (fixed[c]) {
+        for (int r = 0; r < nb; ++r) H(r, c) = H(c, r) = 0.0;
+        H(c, c) = 1.0;
+        g[c] = 0.0;
+      }
+    }
+    delta = H.ldlt().solve(-g);
+    double alpha = 1.0, trial_cost = cost;
+    bool accepted = false;
+    for (int halving = 0; halving < 6 && !accepted; ++halving, alpha *= 0.5) {
+      for (int c = 0; c < nb; ++c) trial[c] = std::clamp(u[c] + alpha * delta[c], -ubound, ubound);
+      trial_cost = evaluate(trial, false);
+      accepted = trial_cost < cost;
+    }
+    if (!accepted) break;
+    double change = 0.0;
+    for (int c = 0; c < nb; ++c) change = std::max(change, std::abs(trial[c] - u[c]));
+    u = trial;
+    const double previous = cost;
+    cost = evaluate(u, true);
+    if (change <= kPlanTolerance * ubound || previous - cost <= 1e-9 * previous) break;
+  }
+  const double vd = v + u[0] * dt;
+  // the next step's first guess: the plan moved on by its first (one-step) block
+  for (int c = 0; c + 1 < nb; ++c) u[c] = u[c + 1];
+  return vd;
+}
+
+void JointLimiter::Step(int64_t index, double dt) {
   saturated_mask_ = 0;
   period_ = dt;
+  step_dt_ = dt;
+  std::copy(q_.begin(), q_.end(), q_before_.begin());
+  std::copy(v_.begin(), v_.end(), v_before_.begin());
+  bool any_planned = false;
   for (int j = 0; j < num_joints(); ++j) {
     const double lo = lower_[j], hi = upper_[j], vmax = vmax_[j], amax = amax_[j];
     const double q = q_[j], v = v_[j];
     bool pos_sat = false, vel_sat = false, acc_sat = false;
 
-    // 1. the target inside the position limits
-    const double x = std::clamp(target_[j], lo, hi);
-    pos_sat = x != target_[j];
-    // the target's own velocity, from the previous target (0 when unknown)
-    const double xd = have_prev_target_ ? std::clamp((x - std::clamp(prev_target_[j], lo, hi)) / dt, -vmax, vmax) : 0.0;
+    // the target inside the position limits
+    const double raw = Buffered(index, j);
+    const double x = std::clamp(raw, lo, hi);
+    pos_sat = x != raw;
+    // the target's own velocity, from the previous target of the run (0 when unknown)
+    const double xd =
+        index > 0 ? std::clamp((x - std::clamp(Buffered(index - 1, j), lo, hi)) / dt, -vmax, vmax) : 0.0;
 
-    // 2. land on the target this step, unless DB could no longer brake to the target's velocity
-    //    before reaching it, or to rest before a position limit
+    // layer 1: the wanted velocity
+    bool planned = false;
+    double vd = Track(j, index, dt, planned);
+    any_planned = any_planned || planned;
+
+    // layer 2: no faster towards the target than DB can brake to the target's velocity before
+    // reaching it, nor than it can brake to rest before a position limit
     const double e = x - q;
-    double vd = e / dt;
-    // (landing at once is fine too when the target's velocity can be matched next step)
     const double brake = std::max(StopSpeed(std::abs(e), amax, dt), amax > 0.0 ? amax * dt : INFINITY);
     if (e > 0.0 && vd > xd + brake) {
       vd = xd + brake;
@@ -157,10 +426,10 @@ void JointLimiter::Step(double dt) {
       vd = -down;
       pos_sat = true;
     }
-    // 3. velocity limit, then acceleration limit
-    if (std::abs(vd) > vmax) {
-      vd = std::copysign(vmax, vd);
+    // velocity limit, then acceleration limit
+    if (std::abs(vd) >= vmax) {
       vel_sat = true;
+      vd = std::copysign(vmax, vd);
     }
     if (amax > 0.0) {
       const double dv = amax * dt;
@@ -172,7 +441,7 @@ void JointLimiter::Step(double dt) {
         acc_sat = true;
       }
     }
-    // 4. integrate; the position limits are hard whatever the rounding
+    // integrate; the position limits are hard whatever the rounding
     double qn = q + vd * dt;
     if (qn > hi || qn < lo) {
       qn = std::clamp(qn, lo, hi);
@@ -181,12 +450,48 @@ void JointLimiter::Step(double dt) {
     }
     q_[j] = qn;
     v_[j] = vd;
+    if (planned && !pos_sat && !vel_sat) acc_sat = true;  // anticipation
 
     SaturationCount& s = saturations_[j];
     s.position += pos_sat;
     s.velocity += vel_sat;
     s.acceleration += acc_sat;
     if (pos_sat || vel_sat || acc_sat) saturated_mask_ |= 1u << j;
+  }
+  planned_steps_ += any_planned;
+}
+
+void JointLimiter::BrakeJoints(uint32_t mask) {
+  const double dt = step_dt_ > 0.0 ? step_dt_ : nominal_period_;
+  for (int j = 0; j < num_joints(); ++j) {
+    if (!(mask & (1u << j))) continue;
+    const double v0 = v_before_[j];
+    const double dv = amax_[j] > 0.0 ? amax_[j] * dt : INFINITY;
+    double vb = std::abs(v0) <= dv ? 0.0 : v0 - std::copysign(dv, v0);
+    const double qb = std::clamp(q_before_[j] + vb * dt, lower_[j], upper_[j]);
+    vb = (qb - q_before_[j]) / dt;
+    q_[j] = qb;
+    v_[j] = vb;
+    warm_[j].fill(0.0);
+    saturated_mask_ |= 1u << j;
+  }
+}
+
+void JointLimiter::BrakedPosture(std::span<double> q) const {
+  const double dt = step_dt_ > 0.0 ? step_dt_ : nominal_period_;
+  for (int j = 0; j < num_joints(); ++j) {
+    const double v0 = v_before_[j];
+    const double dv = amax_[j] > 0.0 ? amax_[j] * dt : INFINITY;
+    const double vb = std::abs(v0) <= dv ? 0.0 : v0 - std::copysign(dv, v0);
+    q[j] = std::clamp(q_before_[j] + vb * dt, lower_[j], upper_[j]);
+  }
+}
+
+void JointLimiter::StopPosture(std::span<double> q) const {
+  for (int j = 0; j < num_joints(); ++j) {
+    const double a = amax_[j];
+    const double d = a > 0.0 ? v_[j] * std::abs(v_[j]) / (2.0 * a) : 0.0;
+    q[j] = std::clamp(q_[j] + d, lower_[j], upper_[j]);
   }
 }
 

@@ -115,6 +115,19 @@ bool CollisionChecker::IsFree(const double* q, double margin) {
   return true;
 }
 
+bool CollisionChecker::IsFree(const double* q, double margin, int* body1, int* body2) {
+  SetPosture(q);
+  *body1 = *body2 = -1;
+  for (const GeomPair& pair : pairs_) {
+    if (Collide(pair, margin) > 0) {
+      *body1 = model_->geom_bodyid[pair.g1];
+      *body2 = model_->geom_bodyid[pair.g2];
+      return false;
+    }
+  }
+  return true;
+}
+
 bool CollisionChecker::IsFree(const Eigen::Ref<const Eigen::VectorXd>& q, double margin) {
   if (q.size() != num_joints())
     throw std::invalid_argument("CollisionChecker: posture has " + std::to_string(q.size()) + " joint angles, expected " +

@@ -81,6 +81,9 @@ class CollisionChecker {
   /// `q` (rad, num_joints() values, not checked). Stops at the first pair found. Allocates nothing;
   /// writes this checker's mjData.
   bool IsFree(const double* q, double margin);
+  /// As IsFree; when a pair is found, writes the MuJoCo body ids of its two shapes to `body1` and
+  /// `body2` (else -1). Allocates nothing.
+  bool IsFree(const double* q, double margin, int* body1, int* body2);
   /// As IsFree; throws std::invalid_argument when q has not num_joints() entries.
   bool IsFree(const Eigen::Ref<const Eigen::VectorXd>& q, double margin);
 

@@ -274,6 +274,106 @@ TEST_F(JointLimiterTest, RejectsNonFiniteTargetsAndKeepsItsState) {
   for (int j = 0; j < db_.num_joints(); ++j) EXPECT_EQ(lim.position()[j], before[j]);
 }
 
+TEST_F(JointLimiterTest, RejectsOutOfOrderSamplesAndCountsThem) {
+  JointLimiter lim(db_);
+  std::vector<double> x = SmoothPose(db_, 0.0);
+  lim.Reset(x);
+  ASSERT_TRUE(lim.OnTarget(x, 10 * kPeriodNs, 10 * kPeriodNs));
+  const std::vector<double> before(lim.position().begin(), lim.position().end());
+  x[Index("l_elbow")] += 0.1;
+  EXPECT_FALSE(lim.OnTarget(x, 9 * kPeriodNs, 11 * kPeriodNs));   // older than the last
+  EXPECT_FALSE(lim.OnTarget(x, 10 * kPeriodNs, 11 * kPeriodNs));  // the same instant again
+  EXPECT_EQ(lim.out_of_order(), 2u);
+  EXPECT_EQ(lim.rejected(), 0u);
+  for (int j = 0; j < db_.num_joints(); ++j) EXPECT_EQ(lim.position()[j], before[j]);
+  EXPECT_TRUE(lim.OnTarget(x, 11 * kPeriodNs, 11 * kPeriodNs));
+}
+
+// With preview S the command is the one for the target S before the newest, made with the targets
+// after it known; a motion inside the limits is then passed through exactly, S late.
+TEST_F(JointLimiterTest, PreviewCommandsTheTargetThePreviewBeforeTheNewest) {
+  JointLimiterConfig config;
+  config.preview = 0.05;  // 6 periods at 120 Hz
+  JointLimiter lim(db_, config);
+  lim.Reset(SmoothPose(db_, 0.0));
+  int made = 0;
+  for (int k = 0; k < 600; ++k) {
+    const int64_t t = k * kPeriodNs;
+    ASSERT_TRUE(lim.OnTarget(SmoothPose(db_, t * 1e-9), t, t));
+    if (!lim.command_ready()) {
+      EXPECT_LT(k, 6);
+      continue;
+    }
+    ++made;
+    ASSERT_EQ(lim.command_lag_targets(), 6);
+    const std::vector<double> x = SmoothPose(db_, (k - 6) * kPeriod);
+    for (int j = 0; j < db_.num_joints(); ++j) ASSERT_NEAR(lim.position()[j], x[j], kExact) << db_.joint(j).name;
+  }
+  EXPECT_EQ(made, 594);
+  EXPECT_EQ(lim.total_saturations(), 0u);
+}
+
+// A motion beyond DB's limits (a fast swing of every mocap joint): the planned tracker keeps nearer
+// the performer than the plain braking tracker (horizon 0), and preview nearer still; the limits hold
+// for all three.
+TEST_F(JointLimiterTest, PlanningAndPreviewKeepNearerThePerformerThanThePlainTracker) {
+  auto rms = [&](double horizon, double preview) {
+    JointLimiterConfig config;
+    config.horizon = horizon;
+    config.preview = preview;
+    JointLimiter lim(db_, config);
+    std::vector<double> prev_v = Zero();
+    double sum = 0.0;
+    long count = 0;
+    const int lag = static_cast<int>(std::lround(preview / kPeriod));
+    for (int k = 0; k < 1200; ++k) {
+      const int64_t t = k * kPeriodNs;
+      lim.OnTarget(SmoothPose(db_, t * 1e-9, 6.0), t, t);  // 6x: beyond the velocity and acceleration limits
+      if (!lim.command_ready()) continue;
+      EXPECT_TRUE(WithinLimits(lim, prev_v)) << "step " << k;
+      prev_v.assign(lim.velocity().begin(), lim.velocity().end());
+      if (k < 240) continue;  // after the start
+      const std::vector<double> x = SmoothPose(db_, (k - lag) * kPeriod, 6.0);
+      for (int j = 0; j < db_.num_joints(); ++j) {
+        if (!db_.joint(j).mocap) continue;
+        sum += (lim.position()[j] - x[j]) * (lim.position()[j] - x[j]);
+        ++count;
+      }
+    }
+    return std::sqrt(sum / count);
+  };
+  const double plain = rms(0.0, 0.0), planned = rms(0.25, 0.0), preview = rms(0.25, 0.1);
+  RecordProperty("plain_rms_deg", std::to_string(plain * 180 / M_PI));
+  RecordProperty("planned_rms_deg", std::to_string(planned * 180 / M_PI));
+  RecordProperty("preview_rms_deg", std::to_string(preview * 180 / M_PI));
+  EXPECT_GT(plain, 0.05);  // rad: the motion is really beyond DB
+  EXPECT_LT(planned, 0.8 * plain);
+  EXPECT_LT(preview, 0.6 * plain);
+}
+
+TEST_F(JointLimiterTest, BrakingAndTheStopPostureStayWithinTheLimits) {
+  JointLimiter lim(db_);
+  const int yaw = Index("neck_yaw");
+  std::vector<double> x = Zero(), prev_v = Zero();
+  for (int k = 0; k < 30; ++k) {  // the neck turning fast
+    x[yaw] = 0.04 * k;
+    lim.OnTarget(x, k * kPeriodNs, k * kPeriodNs);
+    prev_v.assign(lim.velocity().begin(), lim.velocity().end());
+  }
+  const double v = lim.velocity()[yaw];
+  ASSERT_GT(v, 1.0);
+  std::vector<double> stop(db_.num_joints());
+  lim.StopPosture(stop);
+  const double a = db_.joint(yaw).acceleration;
+  EXPECT_NEAR(stop[yaw], lim.position()[yaw] + v * v / (2 * a), 1e-12);
+  // redo the step braking
+  x[yaw] = 0.04 * 30;
+  lim.OnTarget(x, 30 * kPeriodNs, 30 * kPeriodNs);
+  lim.BrakeJoints(1u << yaw);
+  EXPECT_NEAR(lim.velocity()[yaw], v - a * kPeriod, 1e-9);
+  EXPECT_TRUE(WithinLimits(lim, prev_v));
+}
+
 TEST_F(JointLimiterTest, ConfigErrorsNameTheField) {
   JointLimiterConfig config;
   config.timeout = 0.0;
@@ -287,6 +387,14 @@ TEST_F(JointLimiterTest, ConfigErrorsNameTheField) {
   config.nominal_period = 1.0;  // longer than the timeout
   EXPECT_THROW(JointLimiter(db_, config), std::invalid_argument);
   EXPECT_THROW(JointLimiter(db_).Reset(std::vector<double>(3, 0.0)), std::invalid_argument);
+  config = {};
+  config.preview = 2.0;
+  try {
+    JointLimiter lim(db_, config);
+    FAIL() << "accepted preview 2 s";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("JointLimiterConfig.preview"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
