@@ -48,13 +48,13 @@ else
 fi
 
 # the shared real takes: zero pose and range of motion from the take itself (README)
-real_take() {  # name file
+real_take() {  # name file pose
   local name="$1" file="$2"
   if [ ! -f "$file" ]; then
     echo "== $name: skipped, $file is absent"
     return
   fi
-  if ! "$build/bin/mimic-calibrate" --markerset cmu --zero "$file" --pose tpose --rom "$file" --symmetric --robust 15 \
+  if ! "$build/bin/mimic-calibrate" --markerset cmu --zero "$file" --pose "$3" --rom "$file" --symmetric --robust 15 \
       --out "$out/$name.yaml" >"$out/$name.calibration.log" 2>&1; then
     echo "== $name: calibration failed:"; tail -5 "$out/$name.calibration.log"; status=1; return
   fi
@@ -64,6 +64,6 @@ real_take() {  # name file
     status=1
   fi
 }
-real_take hdm05_bd "$shared/mocap/hdm05/HDM_bd_05-01_01_120.c3d"
-real_take cmu_135_02 "$shared/mocap/cmu/135_02.c3d"
+real_take hdm05_bd "$shared/mocap/hdm05/HDM_bd_05-01_01_120.c3d" tpose
+real_take cmu_135_02 "$shared/mocap/cmu/135_02.c3d" zero  # starts with the arms down: no T-pose
 exit $status
