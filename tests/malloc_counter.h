@@ -86,3 +86,24 @@ void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 #endif
+
+namespace mimic::testing {
+
+/// The counter as a scope: counts the allocations (operator new and the malloc family together) from
+/// its construction until Stop().
+class AllocationCount {
+ public:
+  AllocationCount() {
+    g_new_calls = 0;
+    g_malloc_calls = 0;
+    g_counting = true;
+  }
+  ~AllocationCount() { g_counting = false; }
+  /// Stops counting; the allocations seen.
+  long Stop() {
+    g_counting = false;
+    return g_new_calls.load() + g_malloc_calls.load();
+  }
+};
+
+}  // namespace mimic::testing

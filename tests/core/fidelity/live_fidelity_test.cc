@@ -11,7 +11,7 @@
 
 #include "core/fidelity/fidelity.h"
 #include "core/fidelity/live_fidelity.h"
-#include "tests/allocation_counter.h"
+#include "tests/malloc_counter.h"
 #include "tests/core/fidelity/fidelity_test_series.h"
 
 namespace mimic {
