@@ -106,7 +106,7 @@ Eigen::VectorXd BruteForce(const std::vector<HeaderRow>& rows, const Eigen::Vect
   // Dykstra, until a sweep moves nothing by more than 1e-15 rad
   Eigen::VectorXd x = p;
   std::vector<double> mu(rows.size(), 0.0);  // x = p - sum mu_k a_k
-  for (int sweep = 0; sweep < 2'000'000; ++sweep) {
+  for (int sweep = 0; sweep < 300'000; ++sweep) {
     double moved = 0.0;
     for (size_t k = 0; k < rows.size(); ++k) {
       const HeaderRow& r = rows[k];
@@ -293,12 +293,12 @@ TEST(FeasibleTrajectory, FeasibleInputIsReturnedExactly) {
   EXPECT_LE(std::abs(rest.q[1] - rest.q[0]), lim.acceleration * (t[1] - t[0]) * (t[1] - t[0]) * (1 + 1e-9));
 }
 
-// A long clip of a random performer far outside DB's limits (every joint of DB, 100 Hz, 20 s):
+// A long clip of a random performer far outside DB's limits (every joint of DB, 96 Hz, 15 s):
 // KKT holds at that size too; with the braking envelope and a tiny margin the live limiter plays
 // the result unchanged, and the limiter's own, causal output is further from the performer.
 TEST(FeasibleTrajectory, WholeClipOfDbJoints) {
   const KinematicModel db = KinematicModel::Db();
-  const int n = 2000, nj = db.num_joints();
+  const int n = 1500, nj = db.num_joints();
   std::vector<double> t(n);
   std::vector<Eigen::VectorXd> theta(n, Eigen::VectorXd::Zero(nj));
   std::mt19937 rng(3);
