@@ -46,7 +46,7 @@ numbered from 1; further input columns are not written.
   --quiet          print the summary line only
   -h, --help       this text
 
-The last line printed is always
+On success the last line printed is
   feasible: joints N, frames F, bound RMS X deg, max Y deg
 (N mocap joints; X and Y over all of them and every frame).
 

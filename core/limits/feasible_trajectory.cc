@@ -11,8 +11,8 @@ namespace mimic {
 namespace {
 
 constexpr double kActiveFraction = 1e-6;  // of a row's half-width: the row counts as active
-constexpr double kStepToBoundary = 0.995;
-constexpr double kMuFloor = 0.01;  // the centring target's floor, as a fraction of the tolerance  // fraction of the largest step that keeps s, z > 0
+constexpr double kStepToBoundary = 0.995;  // fraction of the largest step that keeps s, z > 0
+constexpr double kMuFloor = 0.01;          // the centring target's floor, as a fraction of the tolerance
 
 enum class Family { kPosition, kVelocity, kAcceleration, kBraking };
 
@@ -29,7 +29,7 @@ struct Row {
   Family family;
 };
 
-// The rows of one joint (file comment), in the order position, velocity, acceleration.
+// The rows of one joint (file comment), in the order position, velocity, acceleration, braking.
 std::vector<Row> BuildRows(std::span<const double> t, const FeasibleLimits& lim, const FeasibleOptions& opt) {
   const int n = static_cast<int>(t.size());
   const double vmax = lim.velocity * (1.0 - opt.margin);
@@ -63,8 +63,8 @@ std::vector<Row> BuildRows(std::span<const double> t, const FeasibleLimits& lim,
       for (int k = 0; k < kBrakingChords; ++k) {
         const double va = vmax * k / kBrakingChords, vb = vmax * (k + 1) / kBrakingChords;
         const double slope = (va + vb) / (2.0 * amax * h), offset = va * vb / (2.0 * amax);
-        // the row dir ((1 + slope) q_i - slope q_{i-1}) <= u; its value is never below
-        // u - reach + (upper - lower) whatever q in the limits and |v| <= vmax
+        // the row dir ((1 + slope) q_i - slope q_{i-1}) <= u; its value is never below u - reach
+        // for q inside the position limits and |v| <= vmax, so the lower side u - 2 reach is slack
         const double reach = (lim.upper - lim.lower) + (va + vb) * vmax / (2.0 * amax) + offset;
         for (const double dir : {1.0, -1.0}) {
           // dir = 1: towards the upper limit; dir = -1: the mirror, towards the lower one
@@ -115,6 +115,8 @@ void AddTransposed(const std::vector<Row>& rows, const Eigen::VectorXd& y, Eigen
 // The Newton step eliminates the slacks and multipliers:
 //   (I + A^T (W_l + W_u) A) dq = -r_d - A^T [(r_cl + Z_l r_l) / s_l - (r_cu + Z_u r_u) / s_u],
 //   W = z / s, r_c the complementarity residual of the step (Mehrotra's predictor, then corrector).
+// The centring target stays above kMuFloor times the tolerance: driving s z further to 0 only grows
+// W, and with it the rounding of the step, until the stationarity residual rises again.
 class InteriorPoint {
  public:
   InteriorPoint(const std::vector<Row>& rows, std::span<const double> p)
