@@ -34,7 +34,8 @@
 ///                q_i + ((v_k + v_{k+1}) v_i - v_k v_{k+1}) / (2 amax) <= upper
 ///                -q_i + ((v_k + v_{k+1}) (-v_i) - v_k v_{k+1}) / (2 amax) <= -lower
 ///                (each row's other side is set where it is never reached)
-/// The bound (mimic-feasible's figure) is without it: the envelope is the limiter's, not DB's.
+/// The bound is without it (mimic-feasible adds it with --braking only): the envelope is the
+/// limiter's, not DB's.
 ///
 /// The constraint rows as the multipliers refer to them (rad; both sides of each are finite):
 ///   position     i = 0 .. N-1:  lower <= q_i <= upper
@@ -55,8 +56,9 @@
 /// tolerance. Then a polish: with the rows the interior point ends on as equalities, the least
 /// squares is solved exactly (q = p - A_S^T nu, with A_S A_S^T banded) and kept when it passes
 /// the KKT conditions itself (inside every row within 1e-12 rad, multipliers of the right sign):
-/// the optimum to rounding rather than to the interior point's tolerance. The QP is strictly convex and always feasible (a constant inside the position limits
-/// satisfies every row), so the optimum exists and is unique. An input that satisfies every row is
+/// the optimum to rounding rather than to the interior point's tolerance, with the polish's own
+/// primal-dual active-set corrections. The QP is strictly convex and always feasible (a constant
+/// inside the position limits satisfies every row), so the optimum exists and is unique. An input that satisfies every row is
 /// returned unchanged (it is its own nearest point). Speed: tests/bench/feasible_benchmark.cc.
 
 #include <span>
