@@ -2,96 +2,17 @@
 // every branch taken (warm start, occlusion, invalid coordinates, held frames, a gap and a residual
 // jump that re-initialise, strobe correction), counting every heap allocation of the process.
 //
-// This executable replaces the global operator new / delete, and also interposes malloc, calloc,
-// realloc and the aligned allocators: Eigen allocates with std::malloc, not operator new. Under
-// AddressSanitizer, which owns the allocator, there is no counting and the tests skip.
+// Counted with tests/allocation_counter.h (operator new and malloc: Eigen allocates with
+// std::malloc).
 
-#include <atomic>
-#include <cstdlib>
 #include <limits>
-#include <new>
 #include <vector>
-
-#include <malloc.h>
 
 #include <gtest/gtest.h>
 
 #include "core/ik/motion_estimator.h"
+#include "tests/allocation_counter.h"
 #include "tests/core/ik/ik_test_trial.h"
-
-#if defined(__SANITIZE_ADDRESS__)
-#define MIMIC_COUNT_ALLOCATIONS 0
-#else
-#define MIMIC_COUNT_ALLOCATIONS 1
-#endif
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_new_calls{0};
-std::atomic<long> g_malloc_calls{0};
-}  // namespace
-
-#if MIMIC_COUNT_ALLOCATIONS
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void* __libc_memalign(size_t, size_t);
-void __libc_free(void*);
-
-void* malloc(size_t n) {
-  if (g_counting) ++g_malloc_calls;
-  return __libc_malloc(n);
-}
-void* calloc(size_t a, size_t b) {
-  if (g_counting) ++g_malloc_calls;
-  return __libc_calloc(a, b);
-}
-void* realloc(void* p, size_t n) {
-  if (g_counting) ++g_malloc_calls;
-  return __libc_realloc(p, n);
-}
-void* memalign(size_t alignment, size_t n) {
-  if (g_counting) ++g_malloc_calls;
-  return __libc_memalign(alignment, n);
-}
-void* aligned_alloc(size_t alignment, size_t n) {
-  if (g_counting) ++g_malloc_calls;
-  return __libc_memalign(alignment, n);
-}
-int posix_memalign(void** out, size_t alignment, size_t n) {
-  if (g_counting) ++g_malloc_calls;
-  *out = __libc_memalign(alignment, n);
-  return *out ? 0 : ENOMEM;
-}
-}
-
-// operator new goes straight to the C allocator, so that it is counted once
-namespace {
-void* CountedNew(std::size_t n) {
-  if (g_counting) ++g_new_calls;
-  if (void* p = __libc_malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* CountedNewAligned(std::size_t n, std::align_val_t a) {
-  if (g_counting) ++g_new_calls;
-  if (void* p = __libc_memalign(static_cast<size_t>(a), n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-void* operator new(std::size_t n) { return CountedNew(n); }
-void* operator new[](std::size_t n) { return CountedNew(n); }
-void* operator new(std::size_t n, std::align_val_t a) { return CountedNewAligned(n, a); }
-void* operator new[](std::size_t n, std::align_val_t a) { return CountedNewAligned(n, a); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
-#endif
 
 namespace mimic {
 namespace {
@@ -105,23 +26,21 @@ struct Input {
 };
 
 TEST(IkAllocationTest, TheCounterSeesEigenAndOperatorNew) {
-  if (!MIMIC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
+  if (!alloc_counter::kCountingAllocations) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   // guard against a counter that cannot fail
-  g_new_calls = 0;
-  g_malloc_calls = 0;
-  g_counting = true;
+  alloc_counter::StartCounting();
   Eigen::VectorXd v = Eigen::VectorXd::Random(1000);
   int* volatile p = new int(3);
-  g_counting = false;
+  const alloc_counter::Count c = alloc_counter::StopCounting();
   volatile double sink = v.sum() + *p;
   (void)sink;
   delete p;
-  EXPECT_GE(g_malloc_calls.load(), 1);
-  EXPECT_GE(g_new_calls.load(), 1);
+  EXPECT_GE(c.mallocs, 1);
+  EXPECT_GE(c.news, 1);
 }
 
 TEST(IkAllocationTest, EstimateAllocatesNothingOverAThousandFrames) {
-  if (!MIMIC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
+  if (!alloc_counter::kCountingAllocations) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   const KinematicModel model = KinematicModel::Db();
   ik_test::TrialOptions o;
   o.num_frames = kFrames;
@@ -155,16 +74,14 @@ TEST(IkAllocationTest, EstimateAllocatesNothingOverAThousandFrames) {
   MotionEstimator est(model, trial.markers, options);
   std::vector<IkResult> results(inputs.size());
 
-  g_new_calls = 0;
-  g_malloc_calls = 0;
-  g_counting = true;
+  alloc_counter::StartCounting();
   for (size_t f = 0; f < inputs.size(); ++f) {
     results[f] = est.Estimate(inputs[f].info, inputs[f].markers, offsets);
   }
-  g_counting = false;
+  const alloc_counter::Count c = alloc_counter::StopCounting();
 
-  EXPECT_EQ(g_new_calls.load(), 0);
-  EXPECT_EQ(g_malloc_calls.load(), 0);
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.mallocs, 0);
   // every branch was taken
   EXPECT_GE(static_cast<long>(inputs.size()), 1000);
   EXPECT_EQ(est.stats().held, 5);
