@@ -29,12 +29,12 @@ int main(int argc, char** argv) {
                "us before each PD deadline the loop polls the clock instead of sleeping (hides timer wake-up "
                "latency; costs that CPU time per tick); 0: sleep only",
                0, 2000);
-  double margin_ms = config.plant.playout.margin * 1e3, resync_ms = config.plant.playout.resync * 1e3;
-  flags.Double("playout-margin-ms", &margin_ms,
-               "playout buffer: how long after its arrival a command is applied (beyond one command period)", 0, 100);
-  flags.Double("playout-resync-ms", &resync_ms,
-               "playout buffer: a command later than the margin by more than this is caught up by skipping ahead",
-               0.01, 1000);
+  double lag_ms = config.plant.playout.lag * 1e3, blend_ms = config.plant.playout.blend * 1e3;
+  flags.Double("playout-lag-ms", &lag_ms, "playout: motion time the reference trails a command at its arrival (0: "
+               "none; between commands the reference extrapolates)", 0, 100);
+  flags.Double("playout-blend-ms", &blend_ms,
+               "playout: time over which the correction a new command brings is blended in (smoother when longer)",
+               1, 1000);
   int cpu_latency_us = 0;
   flags.Int("cpu-latency-us", &cpu_latency_us,
             "while running, ask the kernel (/dev/cpu_dma_latency) to keep CPUs out of idle states slower than "
@@ -48,8 +48,8 @@ int main(int argc, char** argv) {
             0, 99);
   if (!ParseNodeFlags(flags, argc, argv, name)) return 0;
   config.spin_ns = static_cast<int64_t>(spin_us * 1e3);
-  config.plant.playout.margin = margin_ms * 1e-3;
-  config.plant.playout.resync = resync_ms * 1e-3;
+  config.plant.playout.lag = lag_ms * 1e-3;
+  config.plant.playout.blend = blend_ms * 1e-3;
 
   InstallStopHandler();
   try {

@@ -21,21 +21,17 @@ void PlantNodeConfig::Validate(int num_joints) const {
 }
 
 PlantNode::PlantNode(const KinematicModel& db, const PlantNodeConfig& config)
-    : db_(db),
-      config_(config),
-      controller_(db, config.plant),
+    : config_(config),
       clock_(config.spin_ns),
+      core_(db, config.plant, clock_),
       scheduler_(clock_, kPlantRateHz),
       participant_(config.node.dds),
       command_reader_(participant_,
                       [this](const msg::JointCommand& c, int64_t receive_ns) {
-                        incoming_.Push(Incoming{c, receive_ns});
+                        incoming_.Push(PlantCommand{c, receive_ns});
                       }),
       state_writer_(participant_),
       latency_writer_(participant_) {
-  if (db.num_joints() > static_cast<int>(msg::MAX_JOINTS)) {
-    throw std::invalid_argument("PlantNode: the model has more joints than PlantState holds");
-  }
   config_.Validate(db.num_joints());
 }
 
@@ -64,100 +60,23 @@ void PlantNode::Run() {
 }
 
 void PlantNode::RunTick(const Tick& tick) {
-  const int n = db_.num_joints();
-  // the commands that arrived since the last tick, in order
-  while (const Incoming* in = incoming_.Front()) {
-    const msg::JointCommand& c = in->command;
-    received_.fetch_add(1, std::memory_order_relaxed);
-    if (c.num_joints() != static_cast<uint32_t>(n)) {
-      rejected_.fetch_add(1, std::memory_order_relaxed);
-      incoming_.Pop();
-      continue;
-    }
-    if (have_command_seq_ && c.seq() > last_command_seq_ + 1) {
-      lost_.fetch_add(c.seq() - last_command_seq_ - 1, std::memory_order_relaxed);
-    }
-    have_command_seq_ = true;
-    last_command_seq_ = c.seq();
-    int clamped = 0;
-    const int64_t vertex = controller_.AddTarget(std::span<const double>(c.position().data(), static_cast<size_t>(n)),
-                                                 static_cast<double>(c.period_ns()) * 1e-9, &clamped,
-                                                 c.status() != msg::COMMAND_HOLDING);
-    vertex_status_[static_cast<size_t>(vertex) % vertex_status_.size()] = c.status();
-    if (clamped > 0) clamped_.fetch_add(1, std::memory_order_relaxed);
-    if (c.status() == msg::COMMAND_TRACKING) {
-      if (pending_count_ == pending_.size()) {  // cannot happen with the playout's 32 vertices
-        pending_head_ = (pending_head_ + 1) % pending_.size();
-        --pending_count_;
-        pending_overflows_.fetch_add(1, std::memory_order_relaxed);
-      }
-      Pending& p = pending_[(pending_head_ + pending_count_) % pending_.size()];
-      ++pending_count_;
-      p.vertex = vertex;
-      p.record.source_seq(c.source_seq());
-      p.record.pose_seq(c.pose_seq());
-      p.record.command_seq(c.seq());
-      p.record.stamps(c.stamps());
-      p.record.stamps().plant_receive_ns(in->receive_ns);
-    }
+  // the commands that arrived since the last tick, in order (the queue holds no more than a batch)
+  size_t count = 0;
+  while (const PlantCommand* in = incoming_.Front()) {
+    if (count == batch_.size()) break;
+    batch_[count++] = *in;
     incoming_.Pop();
   }
-
-  // the PD tick (and the physics of any ticks missed just before it)
-  controller_.Tick(1 + tick.skipped);
-  const int64_t applied_ns = clock_.NowNs();
-  ticks_.store(controller_.tick_count(), std::memory_order_relaxed);
-  missed_.store(scheduler_.missed(), std::memory_order_relaxed);
-
-  // latency records of the commands this tick applied for the first time
-  const int64_t through = controller_.interpolator().applied_through();
-  const int64_t current = controller_.interpolator().current_vertex();
-  while (pending_count_ > 0 && pending_[pending_head_].vertex <= through) {
-    Pending& p = pending_[pending_head_];
-    p.record.seq(record_seq_++);
-    p.record.pd_tick(static_cast<uint64_t>(tick.index));
-    p.record.superseded(p.vertex < current);
-    p.record.stamps().plant_apply_ns(applied_ns);
-    records_out_.Push(p.record);
-    state_.source_seq(p.record.source_seq());
-    state_.stamps(p.record.stamps());
-    pending_head_ = (pending_head_ + 1) % pending_.size();
-    --pending_count_;
-  }
-
-  // a planned transition is under way while the play-head moves towards (or, waiting for the next
-  // sample, stands at) a transition command, until fresh commands stop
-  const bool transition = !controller_.holding() && current > 0 &&
-                          vertex_status_[static_cast<size_t>(current) % vertex_status_.size()] ==
-                              msg::COMMAND_TRANSITION;
-  if (transition && !in_transition_) ++transitions_;
-  in_transition_ = transition;
-
-  FillState(tick);
-  states_out_.Push(state_);
-}
-
-void PlantNode::FillState(const Tick& tick) {
-  const size_t n = static_cast<size_t>(db_.num_joints());
-  state_.seq(static_cast<uint64_t>(tick.index));
-  state_.tick_ns(tick.deadline_ns);
-  state_.wake_ns(tick.wake_ns);
-  state_.sim_time(controller_.plant().time());
-  state_.command_seq(last_command_seq_);
-  state_.holding(controller_.holding());
-  state_.transition(in_transition_);
-  state_.transitions(transitions_);
-  state_.num_joints(static_cast<uint32_t>(n));
-  std::copy_n(controller_.position().begin(), n, state_.position().begin());
-  std::copy_n(controller_.velocity().begin(), n, state_.velocity().begin());
-  std::copy_n(controller_.torque().begin(), n, state_.torque().begin());
-  std::copy_n(controller_.reference().begin(), n, state_.reference().begin());
-  std::copy_n(controller_.tracking_error().begin(), n, state_.tracking_error().begin());
-  state_.tracking_error_rms(controller_.tracking_error_rms());
-  state_.missed_deadlines(static_cast<uint64_t>(scheduler_.missed()));
-  state_.torque_saturations(controller_.plant().total_torque_saturations());
-  state_.commands_received(received_.load(std::memory_order_relaxed));
-  state_.commands_clamped(clamped_.load(std::memory_order_relaxed));
+  const PlantTickOutput out = core_.Step(tick, std::span<const PlantCommand>(batch_.data(), count));
+  for (const msg::LatencyRecord& r : out.records) records_out_.Push(r);
+  states_out_.Push(*out.state);
+  const PlantCounters& c = core_.counters();
+  ticks_.store(core_.controller().tick_count(), std::memory_order_relaxed);
+  missed_.store(c.missed_deadlines, std::memory_order_relaxed);
+  received_.store(c.received, std::memory_order_relaxed);
+  lost_.store(c.lost, std::memory_order_relaxed);
+  clamped_.store(c.clamped, std::memory_order_relaxed);
+  rejected_.store(c.rejected, std::memory_order_relaxed);
 }
 
 void PlantNode::Publish() {

@@ -6,20 +6,12 @@
 /// * Fast DDS delivers every joint command, stamped on arrival (plant_receive_ns), into a bounded
 ///   queue (every command counts: each gets a latency record);
 /// * the PD loop (the thread that calls Run) ticks at 420 Hz on absolute deadlines (TickScheduler):
-///   it drains the queue into the playout, runs the PD tick, stamps plant_apply_ns for the commands
-///   the tick applied for the first time, and queues their latency records and the tick's state. It
-///   never waits on DDS, never allocates, never prints;
+///   it drains the queue and runs one PlantNodeCore::Step (playout, PD tick, latency records and
+///   state: plant_core.h), and queues the records and the state. It never waits on DDS, never
+///   allocates, never prints;
 /// * a publishing thread writes the records and the (decimated) states, and prints the status line:
 ///   rate, commands dropped (gaps in JointCommand.seq: lost on the way or in a full queue), latency
-///   capture -> applied, PD period
-///   jitter, missed deadlines, tracking error.
-/// Latency records are made for tracking commands only (held commands carry no capture stamp).
-///
-/// PlantState.transition is true on the ticks whose reference moves towards a command of status
-/// COMMAND_TRANSITION (the play-head's current vertex, also while it waits there for the next sample;
-/// false once the next command is not a transition's, or the plant holds), so
-/// a subscriber sees when a planned transition is under way in the robot's own motion, not when the
-/// limiter sent it; PlantState.transitions counts its rising edges.
+///   capture -> applied, PD period jitter, missed deadlines, tracking error.
 
 #include <array>
 #include <atomic>
@@ -31,9 +23,9 @@
 #include "nodes/endpoint.h"
 #include "nodes/handover_queue.h"
 #include "nodes/node_options.h"
+#include "nodes/plant_core.h"
 #include "nodes/status.h"
 #include "nodes/topics.h"
-#include "sim/plant/plant_controller.h"
 #include "sim/plant/tick_scheduler.h"
 
 namespace mimic::nodes {
@@ -72,46 +64,26 @@ class PlantNode {
   const Reader<JointCommandTopic>& command_reader() const { return command_reader_; }
 
  private:
-  struct Incoming {
-    msg::JointCommand command;
-    int64_t receive_ns = 0;
-  };
-  struct Pending {  // a tracking command waiting for the tick that applies it
-    int64_t vertex = 0;
-    msg::LatencyRecord record;
-  };
-
   void RunTick(const Tick& tick);
   void Publish();
-  void FillState(const Tick& tick);
 
-  const KinematicModel& db_;
   PlantNodeConfig config_;
-  PlantController controller_;
   MonotonicTickClock clock_;
+  PlantNodeCore core_;
   TickScheduler scheduler_;
   // hand-over queues (before the DDS entities, which use them from their threads)
-  HandoverQueue<Incoming, 128> incoming_;
+  HandoverQueue<PlantCommand, 128> incoming_;
   HandoverQueue<msg::LatencyRecord, 512> records_out_;
   HandoverQueue<msg::PlantState, 512> states_out_;
   Participant participant_;
   Reader<JointCommandTopic> command_reader_;
   Writer<PlantStateTopic> state_writer_;
   Writer<LatencyTopic> latency_writer_;
-  // the PD loop's own state
-  std::array<Pending, 128> pending_{};
-  size_t pending_head_ = 0, pending_count_ = 0;
-  msg::PlantState state_;
-  uint64_t last_command_seq_ = 0, record_seq_ = 0;
-  bool have_command_seq_ = false;
-  // JointCommand.status of the playout's vertices, by vertex id modulo the size (the playout keeps
-  // 32 vertices, so a slot is not reused while its vertex can still be played)
-  std::array<uint8_t, 128> vertex_status_{};
-  bool in_transition_ = false;
-  uint64_t transitions_ = 0;
+  // the PD loop's batch of arrived commands
+  std::array<PlantCommand, 128> batch_{};
   // counters shared with the publishing thread
   std::atomic<int64_t> ticks_{0}, missed_{0};
-  std::atomic<uint64_t> received_{0}, lost_{0}, clamped_{0}, rejected_{0}, records_{0}, pending_overflows_{0};
+  std::atomic<uint64_t> received_{0}, lost_{0}, clamped_{0}, rejected_{0}, records_{0};
   std::atomic<bool> publishing_{true};
   std::thread publisher_;
 };

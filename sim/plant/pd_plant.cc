@@ -104,7 +104,7 @@ void PdPlant::Reset(std::span<const double> q) {
   mj_forward(m, d);
 }
 
-void PdPlant::Tick(std::span<const double> q_ref, std::span<const double> qd_ref) {
+void PdPlant::Tick(std::span<const double> q_ref, std::span<const double> qd_ref, std::span<const double> qdd_ref) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
   // the state at the tick's start: positions, velocities, M(q), c(q, qd)
@@ -115,6 +115,7 @@ void PdPlant::Tick(std::span<const double> q_ref, std::span<const double> qd_ref
     q_[j] = d->qpos[qadr_[j]];
     qd_[j] = d->qvel[dadr_[j]];
     acc_[dadr_[j]] = config_.gains.kp[j] * (q_ref[j] - q_[j]) + config_.gains.kd[j] * (qd_ref[j] - qd_[j]);
+    if (!qdd_ref.empty()) acc_[dadr_[j]] += qdd_ref[j];
   }
   mj_mulM(m, d, mtau_.data(), acc_.data());
   // gravity, Coriolis and damping compensation; DB's effort limits

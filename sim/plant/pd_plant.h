@@ -5,7 +5,7 @@
 /// DB's hydraulics act as torque sources, so the PD torques are written to qfrc_applied. Each tick
 /// reads the state at the tick's start (mj_step1), computes
 ///
-///   tau = clamp( M(q) [kp (q_ref - q) + kd (qd_ref - qd)] + k0 (q_ref - q) + c(q, qd) + b qd_ref,
+///   tau = clamp( M(q) [qdd_ref + kp (q_ref - q) + kd (qd_ref - qd)] + k0 (q_ref - q) + c(q, qd) + b qd_ref,
 ///                -effort, +effort )
 ///
 /// per joint, and holds it (zero-order hold, as a digital controller does) over `substeps` physics
@@ -14,7 +14,10 @@
 /// tracking is the same to 0.003 deg from 1 to 16 substeps, so more would only cost time). Here
 /// * kp (1/s^2) and kd (1/s) are per joint, set as a bandwidth: kp = w^2, kd = 2 zeta w;
 /// * M(q) is MuJoCo's joint-space inertia (mj_mulM): the PD acts in acceleration units, so every
-///   joint and every direction gets the same closed-loop bandwidth whatever the posture. A plain
+///   joint and every direction gets the same closed-loop bandwidth whatever the posture. qdd_ref,
+///   the reference's acceleration (0 when not given), is the feedforward of the motion itself: with
+///   it the error dynamics are those of the PD alone, so an accelerating reference is followed
+///   without the lag a pure PD has. A plain
 ///   diagonal PD (tau_j = Kp_j e_j + Kd_j de_j) cannot be tuned for DB at 420 Hz: the eyes, and the
 ///   shoulder near 90 deg abduction (the T-pose: flexion and rotation axes line up), have modes of
 ///   ~1e-6 kg m^2 whose velocity answers a sampled torque within microseconds. Measured: a diagonal
@@ -84,8 +87,9 @@ class PdPlant {
 
   /// Puts DB at `q` (rad, clamped into the joint ranges), at rest, torques zero, time 0.
   void Reset(std::span<const double> q);
-  /// One PD tick towards `q_ref` (rad) with reference velocity `qd_ref` (rad/s), both num_joints().
-  void Tick(std::span<const double> q_ref, std::span<const double> qd_ref);
+  /// One PD tick towards `q_ref` (rad) with reference velocity `qd_ref` (rad/s) and acceleration
+  /// `qdd_ref` (rad/s^2; empty: 0), each num_joints().
+  void Tick(std::span<const double> q_ref, std::span<const double> qd_ref, std::span<const double> qdd_ref = {});
   /// Physics only over `ticks` tick periods with the last torques held: ticks the controller missed.
   void Coast(int64_t ticks);
 

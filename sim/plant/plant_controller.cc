@@ -26,7 +26,7 @@ PlantController::PlantController(const KinematicModel& db, const PlantConfig& co
     : config_(config),
       plant_(db, config.pd),
       interpolator_(Field(db, &Joint::lower), Field(db, &Joint::upper), Field(db, &Joint::velocity),
-                    plant_.tick_period(), config.playout) {
+                    Field(db, &Joint::acceleration), plant_.tick_period(), config.playout) {
   config_.pd = plant_.config();  // with the default gains filled in
   config_.Validate(db.num_joints());
   error_.assign(static_cast<size_t>(db.num_joints()), 0.0);
@@ -48,9 +48,10 @@ void PlantController::Reset(std::span<const double> q) {
   last_command_tick_ = -1;
 }
 
-int64_t PlantController::AddTarget(std::span<const double> q, double period, int* clamped, bool fresh) {
+int64_t PlantController::AddTarget(std::span<const double> q, double period, int* clamped, bool fresh,
+                                   double age) {
   if (fresh) last_command_tick_ = tick_count_;
-  return interpolator_.AddTarget(q, period, clamped);
+  return interpolator_.AddTarget(q, period, clamped, age);
 }
 
 void PlantController::Tick(int64_t ticks) {
@@ -58,7 +59,8 @@ void PlantController::Tick(int64_t ticks) {
   // ticks the controller missed: time passes, the torques stay
   if (ticks > 1) plant_.Coast(ticks - 1);
   interpolator_.Advance(ticks);
-  plant_.Tick(interpolator_.reference(), interpolator_.reference_velocity());
+  plant_.Tick(interpolator_.reference(), interpolator_.reference_velocity(),
+              config_.acceleration_feedforward ? interpolator_.reference_acceleration() : std::span<const double>());
   double sum = 0.0;
   for (int j = 0; j < num_joints(); ++j) {
     position_[j] = plant_.PositionNow(j);

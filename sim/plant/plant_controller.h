@@ -18,8 +18,11 @@ namespace mimic {
 
 struct PlantConfig {
   PdPlantConfig pd;            ///< PD law and physics
-  TargetInterpolatorConfig playout;  ///< the playout buffer of the commands
+  TargetInterpolatorConfig playout;  ///< the playout of the commands (prediction and blend)
   double hold_timeout = 0.1;   ///< s without a command before the plant reports that it holds
+  /// the reference's acceleration into the PD law (PdPlant); off by default: with it DB followed the
+  /// bundled clip less closely and moved more sharply (tests/bench/playout_benchmark, BM_PlantDance)
+  bool acceleration_feedforward = false;
 
   /// Throws std::invalid_argument naming the field.
   void Validate(int num_joints) const;
@@ -40,7 +43,9 @@ class PlantController {
   /// TargetInterpolator). Returns its vertex id; `clamped` (optional) gets how many joints were
   /// outside DB's limits (they are clamped). `fresh` = made from new motion; a held command (the
   /// limiter holding while its upstream is silent) is played the same but does not end `holding()`.
-  int64_t AddTarget(std::span<const double> q, double period, int* clamped = nullptr, bool fresh = true);
+  /// `age`: s from its arrival to the next Tick (TargetInterpolator::AddTarget).
+  int64_t AddTarget(std::span<const double> q, double period, int* clamped = nullptr, bool fresh = true,
+                    double age = 0.0);
   /// Runs the next tick; `ticks` > 1 when the ticks before it were missed: the reference moves on by
   /// all of them and the physics coasts through the missed ones with the torques held.
   void Tick(int64_t ticks = 1);

@@ -26,16 +26,28 @@ TEST_F(PlantControllerTest, HoldsUntilCommandedAndAgainAfterTheTimeout) {
     EXPECT_FALSE(plant_.holding());
     for (int t = 0; t < 3; ++t) plant_.Tick();
   }
-  // silence: after the 0.1 s timeout the plant says it holds, and it holds the last target
+  // silence: after the 0.1 s timeout the plant says it holds, and it holds at rest near the last
+  // target (the reference ran on for about a command period at the ramp's 0.6 rad/s, then braked)
   for (int t = 0; t < 30; ++t) plant_.Tick();  // 33 ticks = 79 ms since the last command
   EXPECT_FALSE(plant_.holding());
   for (int t = 0; t < 420; ++t) plant_.Tick();
   EXPECT_TRUE(plant_.holding());
-  EXPECT_NEAR(plant_.reference()[elbow], 0.3, 1e-12);
-  // held commands (the limiter holding) keep the posture and do not end the holding
-  plant_.AddTarget(q, 0.02, nullptr, /*fresh=*/false);
-  plant_.Tick();
+  EXPECT_TRUE(plant_.interpolator().stalled());
+  EXPECT_GE(plant_.reference()[elbow], 0.3);
+  EXPECT_LT(plant_.reference()[elbow], 0.3 + 0.6 * 0.025);
+  EXPECT_NEAR(plant_.position()[elbow], plant_.reference()[elbow], 1e-4);
+  // held commands (the limiter holding at its last command) bring it back there, smoothly, and do
+  // not end the holding
+  for (int k = 0; k < 10; ++k) {
+    plant_.AddTarget(q, 0.02, nullptr, /*fresh=*/false);
+    for (int t = 0; t < 8; ++t) {
+      const double before = plant_.reference()[elbow];
+      plant_.Tick();
+      EXPECT_LT(std::abs(plant_.reference()[elbow] - before), 0.6 * plant_.tick_period());
+    }
+  }
   EXPECT_TRUE(plant_.holding());
+  EXPECT_NEAR(plant_.reference()[elbow], 0.3, 1e-9);
   EXPECT_NEAR(plant_.position()[elbow], 0.3, 1e-4);
   EXPECT_LT(plant_.tracking_error_rms(), 1e-4);
 }

@@ -6,29 +6,18 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/sim/fake_tick_clock.h"
+
 namespace mimic {
 namespace {
 
 constexpr int64_t kRate = 420;
 constexpr int64_t kStart = 5'000'000'000;
 
-// Time moves only when the loop sleeps (to the deadline, plus a wake-up latency) or does work.
-class FakeClock final : public TickClock {
- public:
-  int64_t NowNs() override { return now_; }
-  void SleepUntilNs(int64_t deadline_ns) override {
-    ++sleeps_;
-    if (deadline_ns > now_) now_ = deadline_ns;
-    now_ += wake_latency_ns_;
-  }
-  void Work(int64_t ns) { now_ += ns; }
-  int64_t now_ = kStart;
-  int64_t wake_latency_ns_ = 0;
-  int64_t sleeps_ = 0;
-};
+using FakeClock = FakeTickClock;
 
 TEST(TickScheduler, DeadlinesAreExactMultiplesOfTheRationalPeriod) {
-  FakeClock clock;
+  FakeClock clock(kStart);
   TickScheduler s(clock, kRate);
   s.Start(kStart);
   EXPECT_EQ(s.DeadlineNs(0), kStart);
@@ -39,7 +28,7 @@ TEST(TickScheduler, DeadlinesAreExactMultiplesOfTheRationalPeriod) {
 }
 
 TEST(TickScheduler, TicksAt420HzWithoutDriftOverAMillionTicks) {
-  FakeClock clock;
+  FakeClock clock(kStart);
   clock.wake_latency_ns_ = 0;
   TickScheduler s(clock, kRate);
   s.Start(kStart);
@@ -69,7 +58,7 @@ TEST(TickScheduler, TicksAt420HzWithoutDriftOverAMillionTicks) {
 }
 
 TEST(TickScheduler, MissedDeadlinesAreCountedAndSkippedWithoutABurst) {
-  FakeClock clock;
+  FakeClock clock(kStart);
   TickScheduler s(clock, kRate);
   s.Start(kStart);
   for (int k = 0; k < 100; ++k) s.Next();
@@ -91,7 +80,7 @@ TEST(TickScheduler, MissedDeadlinesAreCountedAndSkippedWithoutABurst) {
 }
 
 TEST(TickScheduler, LateWithinItsOwnSlotIsNotAMiss) {
-  FakeClock clock;
+  FakeClock clock(kStart);
   TickScheduler s(clock, kRate);
   s.Start(kStart);
   s.Next();
