@@ -9,7 +9,7 @@
 
 #include "nodes/clock.h"
 #include "nodes/limiter_core.h"
-#include "tests/malloc_counter.h"
+#include "tests/allocation_counter.h"
 
 namespace mimic::nodes {
 namespace {
@@ -20,17 +20,15 @@ constexpr int64_t kPeriodNs = 10'438'413;  // 95.8 Hz, the bundled clip's rate
 
 TEST(LimiterAllocationTest, TheCounterSeesEigenAndOperatorNew) {
   if (!MIMIC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
-  g_new_calls = 0;
-  g_malloc_calls = 0;
-  g_counting = true;
+  alloc_counter::StartCounting();
   Eigen::VectorXd v = Eigen::VectorXd::Random(1000);
   int* volatile p = new int(3);
-  g_counting = false;
+  const alloc_counter::Count c = alloc_counter::StopCounting();
   volatile double sink = v.sum() + *p;
   (void)sink;
   delete p;
-  EXPECT_GE(g_malloc_calls.load(), 1);
-  EXPECT_GE(g_new_calls.load(), 1);
+  EXPECT_GE(c.mallocs, 1);
+  EXPECT_GE(c.news, 1);
 }
 
 TEST(LimiterAllocationTest, AStepAllocatesNothing) {
@@ -76,18 +74,16 @@ TEST(LimiterAllocationTest, AStepAllocatesNothing) {
     // warm-up: the first second
     int k = 0;
     for (; k < 100; ++k) core.Step(at[k], &poses[k], out);
-    g_new_calls = 0;
-    g_malloc_calls = 0;
-    g_counting = true;
+    alloc_counter::StartCounting();
     for (; k < kPoses; ++k) {
       if (k == 700) {  // the idle steps of the silence: held commands
         for (int64_t idle = at[k - 1] + 10'000'000; idle < at[k]; idle += 10'000'000) core.Step(idle, nullptr, out);
       }
       core.Step(at[k], &poses[k], out);
     }
-    g_counting = false;
-    EXPECT_EQ(g_new_calls.load(), 0) << "preview " << preview;
-    EXPECT_EQ(g_malloc_calls.load(), 0) << "preview " << preview;
+    const alloc_counter::Count c = alloc_counter::StopCounting();
+    EXPECT_EQ(c.news, 0) << "preview " << preview;
+    EXPECT_EQ(c.mallocs, 0) << "preview " << preview;
     // every branch was taken
     EXPECT_GT(core.guard_interventions(), 0u);
     EXPECT_GT(core.held_commands(), 0u);

@@ -11,7 +11,7 @@
 
 #include "core/fidelity/fidelity.h"
 #include "core/fidelity/live_fidelity.h"
-#include "tests/malloc_counter.h"
+#include "tests/allocation_counter.h"
 #include "tests/core/fidelity/fidelity_test_series.h"
 
 namespace mimic {
@@ -171,9 +171,9 @@ TEST_F(LiveFidelityTest, BadConfigurationsAreErrorsNamingTheField) {
 TEST_F(LiveFidelityTest, AddingSamplesAndViewingAllocateNothing) {
   if (!MIMIC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   {  // the counter does count
-    testing::AllocationCount count;
+    alloc_counter::StartCounting();
     std::vector<double> v(1000);
-    EXPECT_GE(count.Stop(), 1);
+    EXPECT_GE(alloc_counter::StopCounting().total(), 1);
   }
   const JointSeries robot = Robot([](double) { return 0.05; });
   LiveFidelityConfig c;
@@ -182,7 +182,7 @@ TEST_F(LiveFidelityTest, AddingSamplesAndViewingAllocateNothing) {
   LiveFidelity live(mocap_, fidelity_test::kJoints, c);
   std::vector<double> q(fidelity_test::kJoints);  // before counting
   LiveFidelityView v;
-  testing::AllocationCount count;
+  alloc_counter::StartCounting();
   int p = 0, r = 0;
   while (p < performer_.size() || r < robot.size()) {
     const int64_t tp = p < performer_.size() ? performer_.t_ns[p] + kPerformerLatency : INT64_MAX;
@@ -197,7 +197,7 @@ TEST_F(LiveFidelityTest, AddingSamplesAndViewingAllocateNothing) {
     if ((p + r) % 500 == 0) v = live.View();
   }
   v = live.View();
-  EXPECT_EQ(count.Stop(), 0);
+  EXPECT_EQ(alloc_counter::StopCounting().total(), 0);
   EXPECT_TRUE(v.valid);
   EXPECT_NEAR(v.lag, 0.05, 5e-4);
 }

@@ -2,24 +2,17 @@
 // every branch taken (warm start, occlusion, invalid coordinates, held frames, a gap and a residual
 // jump that re-initialise, strobe correction), counting every heap allocation of the process.
 //
-// The counter is tests/malloc_counter.h (operator new and malloc alike: Eigen allocates with
-// std::malloc). Under AddressSanitizer, which owns the allocator, there is no counting and the tests
-// skip.
+// Counted with tests/allocation_counter.h (operator new and malloc: Eigen allocates with
+// std::malloc).
 
-#include <atomic>
-#include <cstdlib>
 #include <limits>
-#include <new>
 #include <vector>
-
-#include <malloc.h>
 
 #include <gtest/gtest.h>
 
 #include "core/ik/motion_estimator.h"
+#include "tests/allocation_counter.h"
 #include "tests/core/ik/ik_test_trial.h"
-
-#include "tests/malloc_counter.h"
 
 namespace mimic {
 namespace {
@@ -33,23 +26,21 @@ struct Input {
 };
 
 TEST(IkAllocationTest, TheCounterSeesEigenAndOperatorNew) {
-  if (!MIMIC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
+  if (!alloc_counter::kCountingAllocations) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   // guard against a counter that cannot fail
-  g_new_calls = 0;
-  g_malloc_calls = 0;
-  g_counting = true;
+  alloc_counter::StartCounting();
   Eigen::VectorXd v = Eigen::VectorXd::Random(1000);
   int* volatile p = new int(3);
-  g_counting = false;
+  const alloc_counter::Count c = alloc_counter::StopCounting();
   volatile double sink = v.sum() + *p;
   (void)sink;
   delete p;
-  EXPECT_GE(g_malloc_calls.load(), 1);
-  EXPECT_GE(g_new_calls.load(), 1);
+  EXPECT_GE(c.mallocs, 1);
+  EXPECT_GE(c.news, 1);
 }
 
 TEST(IkAllocationTest, EstimateAllocatesNothingOverAThousandFrames) {
-  if (!MIMIC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
+  if (!alloc_counter::kCountingAllocations) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   const KinematicModel model = KinematicModel::Db();
   ik_test::TrialOptions o;
   o.num_frames = kFrames;
@@ -83,16 +74,14 @@ TEST(IkAllocationTest, EstimateAllocatesNothingOverAThousandFrames) {
   MotionEstimator est(model, trial.markers, options);
   std::vector<IkResult> results(inputs.size());
 
-  g_new_calls = 0;
-  g_malloc_calls = 0;
-  g_counting = true;
+  alloc_counter::StartCounting();
   for (size_t f = 0; f < inputs.size(); ++f) {
     results[f] = est.Estimate(inputs[f].info, inputs[f].markers, offsets);
   }
-  g_counting = false;
+  const alloc_counter::Count c = alloc_counter::StopCounting();
 
-  EXPECT_EQ(g_new_calls.load(), 0);
-  EXPECT_EQ(g_malloc_calls.load(), 0);
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.mallocs, 0);
   // every branch was taken
   EXPECT_GE(static_cast<long>(inputs.size()), 1000);
   EXPECT_EQ(est.stats().held, 5);
