@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Render benchmark (issue 16): frames per second of mimic-render at 640x480 on the bundled synthetic
+# dance. Converts the dance once (mimic-convert, kept in $MIMIC_BENCH_CACHE, default
+# BUILD/bench/render, made again when the trial or mimic-convert is newer), then renders SECONDS of
+# it (default 20) at 60 fps: the overlay layout as it is by default, with shadows, with 4x
+# multisampling, and side by side.
+# For each it prints mimic-render's figures: the render rate (scene, GL through OSMesa and the pixel
+# read-back, per frame) and the overall rate with the H.264 encoding by ffmpeg beside it.
+#
+#   tests/bench/render.sh [SECONDS]          (tools/mimic bench render [SECONDS])
+set -uo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+build="${MIMIC_BUILD_DIR:-$root/build}"
+seconds="${1:-20}"
+cache="${MIMIC_BENCH_CACHE:-$build/bench/render}"
+bin="$build/bin"
+data="$build/data/synthetic"
+[[ "$seconds" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "render: SECONDS must be a number, got '$seconds'"; exit 2; }
+for exe in render convert; do
+  [ -x "$bin/mimic-$exe" ] || { echo "render: $bin/mimic-$exe is missing: build first (tools/mimic build)"; exit 2; }
+done
+[ -f "$data/dance.c3d" ] && [ -f "$data/performer.yaml" ] || { echo "render: $data lacks the synthetic data: build first"; exit 2; }
+mkdir -p "$cache"
+joints="$cache/dance_joints.csv"
+if [ ! -f "$joints" ] || [ "$data/dance.c3d" -nt "$joints" ] || [ "$bin/mimic-convert" -nt "$joints" ]; then
+  echo "render: converting $data/dance.c3d (once)"
+  "$bin/mimic-convert" --model "$data/performer.yaml" --in "$data/dance.c3d" --out "$joints" > "$cache/convert.txt" 2>&1 ||
+    { echo "render: mimic-convert failed:"; tail -5 "$cache/convert.txt"; exit 1; }
+fi
+# the dance's first SECONDS: its frames at its rate (the header's second row, time column)
+rate="$(awk -F, 'NR == 3 { printf "%.6f", 1 / $2; exit }' "$joints")"
+last="$(awk -v s="$seconds" -v r="$rate" 'BEGIN { printf "%d", s * r }')"
+work="$(mktemp -d /tmp/mimic-render-bench.XXXXXX)"
+trap 'rm -rf "$work"' EXIT
+echo "render: $seconds s of the dance (frames 1-$last at $rate Hz) rendered at 60 fps, 640x480; $(nproc) CPUs, load $(cut -d' ' -f1 /proc/loadavg)"
+status=0
+run() {
+  local name="$1"
+  shift
+  local out
+  if out="$("$bin/mimic-render" --model "$data/performer.yaml" --trial "$data/dance.c3d:1-$last" --joints "$joints" \
+      --out "$work/$name.mp4" --fps 60 --width 640 --height 480 "$@" 2>&1)"; then
+    printf '  %-22s %s\n' "$name" "$(grep -E '^  render:' <<< "$out" | sed 's/^  //')"
+  else
+    echo "  $name: failed"
+    sed 's/^/    /' <<< "$out"
+    status=1
+  fi
+}
+run overlay
+run overlay-shadows --shadows
+run overlay-4-samples --samples 4
+run side --layout side
+exit $status

@@ -1,0 +1,890 @@
+// mimic-render: DB's motion as a video. DB (MuJoCo 2.2) at the converted joint angles of a trial,
+// with the measured and the predicted markers, or a recording's robot beside its performer,
+// rendered offscreen (OSMesa) and encoded to H.264 MP4 by ffmpeg.
+#include <GL/osmesa.h>
+#include <mujoco/mujoco.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/capture/capture_file.h"
+#include "core/convert/convert.h"
+#include "core/kinematics/forward_kinematics.h"
+#include "core/model/performer_model.h"
+#include "sim/mujoco_model.h"
+#include "sim/planning/joint_clip.h"
+#include "tools/record_fidelity.h"
+
+extern char** environ;
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: mimic-render --model MODEL.yaml --trial TRIAL.c3d|.trc[:FIRST-LAST] --joints JOINTS.csv
+                    --out VIDEO.mp4 [options]
+       mimic-render --recording RUN.mrec --out VIDEO.mp4 [options]
+
+Renders DB (sim/db/db.urdf in MuJoCo 2.2, offscreen through OSMesa) and writes an H.264 MP4 through
+ffmpeg, atomically (a temporary file beside VIDEO.mp4, renamed when complete; nothing is left on
+failure).
+
+With --joints: DB at the joint angles of a joint trajectory CSV (mimic-convert's output for the
+trial), with the trial's measured markers (spheres coloured by their residual: green 0, yellow half
+of --residual-scale-mm, red beyond it) and the markers the performer model predicts at the CSV's
+angles and root pose (small blue spheres). FIRST-LAST: the trial's frames to render (the file's
+numbering; default all the CSV has).
+
+With --recording: DB at the plant's measured angles (mimic/plant_state, right) beside DB at the
+performer's estimated angles (mimic/body_pose, left, orange), on the recording's clock: the
+difference is the robot's tracking error and delay.
+
+  --model FILE       performer model (mimic-calibrate)
+  --trial FILE[:A-B] the C3D or TRC trial the CSV was converted from
+  --joints FILE      joint trajectory CSV (frame,time,rx,ry,rz,dx,dy,dz,<DB's 30 joints>)
+  --recording FILE   a recording of mimic-record with mimic/body_pose and mimic/plant_state
+  --out FILE         the video (.mp4)
+  --width W          pixels (default 640, at least 640)
+  --height H         pixels (default 480, at least 480)
+  --fps F            video frame rate (default: the trial's rate when at most 60 Hz, else 30; 30 for
+                     a recording); the clip plays in real time, each video frame showing the
+                     trial frame nearest in time
+  --camera VIEW      front (default), back, left, right, iso, or AZIMUTH,ELEVATION in degrees
+                     (MuJoCo's free camera: azimuth 180 looks at DB's front)
+  --layout L         overlay (default): the markers on DB, the performer's pelvis on DB's;
+                     side: the performer's skeleton and markers moving in the capture volume,
+                     beside DB
+  --residual-scale-mm MM
+                     the residual coloured red (default 30)
+  --up auto|+x|-x|+y|-y|+z|-z
+                     the trial's up axis, as given to mimic-convert (default auto)
+  --shadows          the key light casts shadows (a second pass: slower)
+  --samples N        multisampling, N samples per pixel (default 0: none; 4 smooths the edges
+                     at about twice the render time)
+  -h, --help         this text
+
+Prints the frames written, the render rate (scene, GL and pixel read-back per frame) and the
+overall rate including encoding. Exit status: 0 the video was written; 1 bad input, no offscreen
+GL or no ffmpeg; 2 bad usage.
+)";
+
+/// A failure the user can act on; the message names the file, column, flag or program.
+class RenderError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+volatile sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+
+// MuJoCo reports a GL failure through mju_error, which must not return: say what was tried, leave.
+std::string g_partial_path;  // the encoder's temporary file while one is open
+pid_t g_ffmpeg_pid = -1;
+void OnMujocoError(const char* msg) {
+  std::fprintf(stderr, "mimic-render: MuJoCo: %s (offscreen GL backend tried: OSMesa, libOSMesa from "
+                       "libosmesa6-dev)\n", msg);
+  if (g_ffmpeg_pid > 0) ::kill(g_ffmpeg_pid, SIGKILL);
+  if (!g_partial_path.empty()) ::unlink(g_partial_path.c_str());
+  std::_Exit(1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// offscreen GL
+
+/// An OSMesa context made current, with a default framebuffer of width x height; MuJoCo renders
+/// into its own offscreen framebuffer object inside it.
+class OsMesaContext {
+ public:
+  OsMesaContext(int width, int height) : buffer_(static_cast<size_t>(width) * height * 4) {
+    ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+    if (!ctx_) {
+      throw RenderError("no offscreen GL: OSMesa (OSMesaCreateContextExt) could not create a context; "
+                        "install Mesa's off-screen library (apt-get install libosmesa6)");
+    }
+    if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width, height)) {
+      OSMesaDestroyContext(ctx_);
+      throw RenderError("no offscreen GL: OSMesa (OSMesaMakeCurrent) could not make its context current at " +
+                        std::to_string(width) + "x" + std::to_string(height));
+    }
+  }
+  ~OsMesaContext() { OSMesaDestroyContext(ctx_); }
+  OsMesaContext(const OsMesaContext&) = delete;
+  OsMesaContext& operator=(const OsMesaContext&) = delete;
+
+ private:
+  std::vector<unsigned char> buffer_;
+  OSMesaContext ctx_ = nullptr;
+};
+
+// ---------------------------------------------------------------------------------------------
+// the encoder
+
+/// The full path of `program` on PATH, or "".
+std::string FindOnPath(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    if (dir.empty()) continue;
+    const std::string p = dir + "/" + program;
+    if (::access(p.c_str(), X_OK) == 0) return p;
+  }
+  return "";
+}
+
+/// Raw RGB frames (rows top to bottom) piped to ffmpeg, H.264 in MP4, into a temporary file beside
+/// `out` that Finish() renames over it. Destroyed unfinished, it stops ffmpeg and removes the file.
+class VideoWriter {
+ public:
+  VideoWriter(const std::string& out, int width, int height, double fps) : out_(out), frame_bytes_(3ull * width * height) {
+    const std::string ffmpeg = FindOnPath("ffmpeg");
+    if (ffmpeg.empty()) {
+      throw RenderError("ffmpeg not found on PATH: it encodes the video; install it with apt-get install ffmpeg "
+                        "(or tools/mimic setup)");
+    }
+    const std::filesystem::path p(out);
+    const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : ".";
+    if (!std::filesystem::is_directory(dir)) throw RenderError(out + ": the directory " + dir.string() + " does not exist");
+    partial_ = (dir / ("." + p.filename().string() + ".partial-" + std::to_string(::getpid()))).string();
+    log_ = partial_ + ".log";
+    g_partial_path = partial_;
+
+    char size[32], rate[32];
+    std::snprintf(size, sizeof(size), "%dx%d", width, height);
+    std::snprintf(rate, sizeof(rate), "%.6g", fps);
+    std::vector<std::string> args = {ffmpeg, "-hide_banner", "-nostdin", "-loglevel", "error", "-y",
+                                     "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", size, "-r", rate, "-i", "-",
+                                     "-c:v", "libx264", "-preset", "veryfast", "-crf", "20", "-pix_fmt", "yuv420p",
+                                     "-movflags", "+faststart", "-f", "mp4", partial_};
+    int fds[2];
+    if (::pipe(fds) != 0) throw RenderError("cannot create a pipe to ffmpeg: " + std::string(std::strerror(errno)));
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, fds[0], 0);
+    posix_spawn_file_actions_addclose(&actions, fds[1]);
+    posix_spawn_file_actions_addopen(&actions, 1, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const int rc = posix_spawn(&pid_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(fds[0]);
+    if (rc != 0) {
+      ::close(fds[1]);
+      throw RenderError(ffmpeg + ": cannot start: " + std::strerror(rc));
+    }
+    g_ffmpeg_pid = pid_;
+    fd_ = fds[1];
+  }
+
+  ~VideoWriter() {
+    if (fd_ >= 0) ::close(fd_);
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+    }
+    if (!finished_) ::unlink(partial_.c_str());
+    ::unlink(log_.c_str());
+    g_partial_path.clear();
+    g_ffmpeg_pid = -1;
+  }
+  VideoWriter(const VideoWriter&) = delete;
+  VideoWriter& operator=(const VideoWriter&) = delete;
+
+  /// One frame: width x height x 3 bytes, RGB, the top row first.
+  void Write(const unsigned char* rgb) {
+    size_t done = 0;
+    while (done < frame_bytes_) {
+      const ssize_t n = ::write(fd_, rgb + done, frame_bytes_ - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) throw RenderError("ffmpeg stopped reading frames: " + LogTail());
+      done += static_cast<size_t>(n);
+    }
+    ++frames_;
+  }
+
+  /// Ends the stream, waits for ffmpeg and renames the video into place.
+  void Finish() {
+    ::close(fd_);
+    fd_ = -1;
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw RenderError("ffmpeg failed: " + LogTail());
+    if (std::rename(partial_.c_str(), out_.c_str()) != 0) {
+      throw RenderError(out_ + ": cannot rename the finished video into place: " + std::strerror(errno));
+    }
+    finished_ = true;
+  }
+
+  int frames() const { return frames_; }
+
+ private:
+  std::string LogTail() const {
+    std::ifstream in(log_);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+    if (text.size() > 600) text = "..." + text.substr(text.size() - 600);
+    return text.empty() ? "(ffmpeg said nothing)" : text;
+  }
+
+  std::string out_, partial_, log_;
+  size_t frame_bytes_;
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  int frames_ = 0;
+  bool finished_ = false;
+};
+
+// ---------------------------------------------------------------------------------------------
+// the scene
+
+/// RGBA of a residual: green at 0, yellow at half the scale, red from the scale on.
+void ResidualColour(double residual, double scale, float rgba[4]) {
+  const double t = std::clamp(residual / scale, 0.0, 1.0);
+  if (t < 0.5) {
+    const float u = static_cast<float>(2 * t);
+    rgba[0] = 0.15f + 0.85f * u, rgba[1] = 0.8f + 0.1f * u, rgba[2] = 0.2f - 0.1f * u;
+  } else {
+    const float u = static_cast<float>(2 * t - 1);
+    rgba[0] = 1.0f - 0.1f * u, rgba[1] = 0.9f - 0.8f * u, rgba[2] = 0.1f;
+  }
+  rgba[3] = 1.0f;
+}
+
+/// DB's MuJoCo model and data, the abstract scene and the GL context of MuJoCo, and the view.
+class DbRenderer {
+ public:
+  /// `samples`: multisampling (0 none); `shadows`: a shadow pass for the key light.
+  DbRenderer(const mimic::KinematicModel& db, int width, int height, int samples, bool shadows)
+      : model_(mimic::LoadDbMujocoModel()), width_(width), height_(height), shadows_(shadows) {
+    mjModel* m = model_.get();
+    // the offscreen framebuffer must hold the frame
+    m->vis.global.offwidth = width;
+    m->vis.global.offheight = height;
+    m->vis.quality.offsamples = samples;
+    m->vis.quality.shadowsize = 1024;
+    // 16 slices and 8 stacks per sphere and capsule (MuJoCo's defaults, 28 and 16, cost twice the
+    // time in software GL for no visible gain at this size)
+    m->vis.quality.numslices = 16;
+    m->vis.quality.numstacks = 8;
+    m->vis.map.znear = 0.01;
+    // a light metal robot, darker links for the lower body
+    for (int g = 0; g < m->ngeom; ++g) {
+      const float rgba[4] = {0.72f, 0.75f, 0.80f, 1.0f};
+      std::copy(rgba, rgba + 4, m->geom_rgba + 4 * g);
+    }
+    // a soft headlight; the key light is added per frame (it casts the shadows)
+    m->vis.headlight.ambient[0] = m->vis.headlight.ambient[1] = m->vis.headlight.ambient[2] = 0.25f;
+    m->vis.headlight.diffuse[0] = m->vis.headlight.diffuse[1] = m->vis.headlight.diffuse[2] = 0.35f;
+    m->vis.headlight.specular[0] = m->vis.headlight.specular[1] = m->vis.headlight.specular[2] = 0.1f;
+
+    data_.reset(mj_makeData(m));
+    second_.reset(mj_makeData(m));
+    for (const mimic::Joint& j : db.joints()) {
+      const int id = mj_name2id(m, mjOBJ_JOINT, j.name.c_str());
+      if (id < 0) throw RenderError(mimic::DbUrdfPath() + ": MuJoCo's model lacks DB's joint " + j.name);
+      qpos_address_.push_back(m->jnt_qposadr[id]);
+    }
+    pelvis_body_ = mj_name2id(m, mjOBJ_BODY, "pelvis");
+    if (pelvis_body_ < 0) throw RenderError(mimic::DbUrdfPath() + ": MuJoCo's model has no body 'pelvis'");
+
+    mjv_defaultOption(&option_);
+    mjv_defaultScene(&scene_);
+    mjv_makeScene(m, &scene_, 4000);
+    mjv_defaultCamera(&camera_);
+    camera_.type = mjCAMERA_FREE;
+    mjr_defaultContext(&context_);
+    mjr_makeContext(m, &context_, mjFONTSCALE_150);
+    mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+    if (context_.currentBuffer != mjFB_OFFSCREEN) {
+      throw RenderError("no offscreen GL: MuJoCo could not use its offscreen framebuffer under OSMesa");
+    }
+    viewport_ = {0, 0, width, height};
+    flipped_.resize(3ull * width * height);
+    pixels_.resize(3ull * width * height);
+
+    // the floor: a checkerboard under DB's feet at zero configuration
+    SetJointAngles(data_.get(), Eigen::VectorXd::Zero(db.num_joints()));
+    double lowest = 0.0;
+    for (int g = 0; g < m->ngeom; ++g) lowest = std::min(lowest, data_->geom_xpos[3 * g + 2] - m->geom_rbound[g]);
+    floor_z_ = lowest;
+  }
+  ~DbRenderer() {
+    mjr_freeContext(&context_);
+    mjv_freeScene(&scene_);
+  }
+
+  const mjModel* model() const { return model_.get(); }
+  mjData* data() { return data_.get(); }
+  mjData* second() { return second_.get(); }
+  double floor_z() const { return floor_z_; }
+
+  /// Sets DB's joints (KinematicModel order, rad) in `d` and computes its kinematics.
+  void SetJointAngles(mjData* d, const Eigen::Ref<const Eigen::VectorXd>& theta) {
+    for (size_t j = 0; j < qpos_address_.size(); ++j) d->qpos[qpos_address_[j]] = theta[static_cast<Eigen::Index>(j)];
+    mj_kinematics(model_.get(), d);
+  }
+
+  /// DB's pelvis in MuJoCo's world (after SetJointAngles; fixed: DB is mounted there).
+  Eigen::Isometry3d X_mj_pelvis(const mjData* d) const {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r) {
+      X.translation()[r] = d->xpos[3 * pelvis_body_ + r];
+      for (int c = 0; c < 3; ++c) X.linear()(r, c) = d->xmat[9 * pelvis_body_ + 3 * r + c];
+    }
+    return X;
+  }
+
+  /// Grows `lo`/`hi` by the bounding spheres of DB's geoms in `d`, shifted by `offset`.
+  void Extend(const mjData* d, const Eigen::Vector3d& offset, Eigen::Vector3d& lo, Eigen::Vector3d& hi) const {
+    for (int g = 0; g < model_->ngeom; ++g) {
+      const Eigen::Vector3d c = Eigen::Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]) + offset;
+      lo = lo.cwiseMin(c - Eigen::Vector3d::Constant(model_->geom_rbound[g]));
+      hi = hi.cwiseMax(c + Eigen::Vector3d::Constant(model_->geom_rbound[g]));
+    }
+  }
+
+  /// Points the camera at the box lo-hi from `azimuth` and `elevation` (deg), at the distance
+  /// where the box fills the frame with a margin.
+  void Frame(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double azimuth, double elevation) {
+    const Eigen::Vector3d centre = 0.5 * (lo + hi);
+    for (int a = 0; a < 3; ++a) camera_.lookat[a] = centre[a];
+    camera_.azimuth = azimuth;
+    camera_.elevation = elevation;
+    const double fovy = model_->vis.global.fovy * M_PI / 180.0;
+    const double aspect = static_cast<double>(width_) / height_;
+    const double tan_y = std::tan(fovy / 2), tan_x = tan_y * aspect;
+    // the box's extent across and up the view, from its 8 corners
+    const double az = azimuth * M_PI / 180.0, el = elevation * M_PI / 180.0;
+    const Eigen::Vector3d forward(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+    const Eigen::Vector3d up = right.cross(forward);
+    double distance = 0.0;
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d corner((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
+      const Eigen::Vector3d v = corner - centre;
+      const double depth = v.dot(forward);  // towards the far side: nearer corners need more room
+      distance = std::max({distance, std::abs(v.dot(right)) / tan_x - depth, std::abs(v.dot(up)) / tan_y - depth});
+    }
+    camera_.distance = 1.1 * distance;
+    std::fprintf(stderr, "camera: azimuth %.0f deg, elevation %.0f deg, %.2f m from (%.2f, %.2f, %.2f) m; the box %.2f x %.2f x %.2f m\n",
+                 azimuth, elevation, camera_.distance, centre.x(), centre.y(), centre.z(), hi.x() - lo.x(), hi.y() - lo.y(),
+                 hi.z() - lo.z());
+  }
+
+  /// Starts a frame: DB's geoms from `d`, the floor, the key light.
+  void BeginScene(mjData* d) {
+    mjv_updateScene(model_.get(), d, &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
+    scene_.flags[mjRND_SHADOW] = shadows_;
+    scene_.flags[mjRND_REFLECTION] = 0;
+    scene_.flags[mjRND_SKYBOX] = 0;
+    // the floor: an 8 m square with a 0.5 m grid, centred under the view; a backdrop behind it
+    const double half = 3.0, step = 0.5;
+    const double cx = std::round(camera_.lookat[0] / step) * step, cy = std::round(camera_.lookat[1] / step) * step;
+    const float floor_rgba[4] = {0.58f, 0.60f, 0.64f, 1.0f}, grid_rgba[4] = {0.40f, 0.42f, 0.46f, 1.0f};
+    const mjtNum floor_size[3] = {half, half, 0.01}, floor_pos[3] = {cx, cy, floor_z_ - 0.01};
+    AddGeom(mjGEOM_BOX, floor_size, floor_pos, nullptr, floor_rgba);
+    for (int i = 0; i <= static_cast<int>(2 * half / step); ++i) {
+      const double u = -half + i * step;
+      AddConnector(mjGEOM_LINE, 1.5, {cx + u, cy - half, floor_z_ + 0.001}, {cx + u, cy + half, floor_z_ + 0.001}, grid_rgba);
+      AddConnector(mjGEOM_LINE, 1.5, {cx - half, cy + u, floor_z_ + 0.001}, {cx + half, cy + u, floor_z_ + 0.001}, grid_rgba);
+    }
+    {
+      // a vertical wall across the view, beyond the floor's far edge
+      const double az = camera_.azimuth * M_PI / 180.0;
+      const Eigen::Vector2d forward(std::cos(az), std::sin(az));
+      const Eigen::Vector2d at = Eigen::Vector2d(camera_.lookat[0], camera_.lookat[1]) + (half + 1.0) * forward;
+      const mjtNum size[3] = {0.01, 30.0, 15.0}, pos[3] = {at.x(), at.y(), floor_z_};
+      const mjtNum c = std::cos(az), s = std::sin(az);
+      const mjtNum mat[9] = {c, -s, 0, s, c, 0, 0, 0, 1};
+      const float rgba[4] = {0.22f, 0.25f, 0.30f, 1.0f};
+      AddGeom(mjGEOM_BOX, size, pos, mat, rgba);
+    }
+    // a key light from above, in front and to DB's right, casting shadows
+    if (scene_.nlight < mjMAXLIGHT) {
+      mjvLight& l = scene_.lights[scene_.nlight++];
+      std::memset(&l, 0, sizeof(l));
+      const float pos[3] = {static_cast<float>(camera_.lookat[0] + 2.5), static_cast<float>(camera_.lookat[1] - 1.5),
+                            static_cast<float>(floor_z_ + 4.0)};
+      const Eigen::Vector3f dir = (Eigen::Vector3f(static_cast<float>(camera_.lookat[0]), static_cast<float>(camera_.lookat[1]),
+                                                   static_cast<float>(floor_z_)) - Eigen::Vector3f(pos[0], pos[1], pos[2]))
+                                      .normalized();
+      for (int a = 0; a < 3; ++a) {
+        l.pos[a] = pos[a];
+        l.dir[a] = dir[a];
+        l.ambient[a] = 0.15f;
+        l.diffuse[a] = 0.65f;
+        l.specular[a] = 0.3f;
+      }
+      l.attenuation[0] = 1.0f;
+      l.cutoff = 60.0f;
+      l.exponent = 2.0f;
+      l.directional = 1;
+      l.castshadow = shadows_;
+    }
+  }
+
+  /// Adds the geoms of `d` (DB in another posture) shifted by `offset` and tinted `rgba`.
+  void AddRobot(mjData* d, const Eigen::Vector3d& offset, const float rgba[4]) {
+    const int first = scene_.ngeom;
+    mjv_addGeoms(model_.get(), d, &option_, nullptr, mjCAT_DYNAMIC, &scene_);
+    for (int g = first; g < scene_.ngeom; ++g) {
+      for (int a = 0; a < 3; ++a) scene_.geoms[g].pos[a] += static_cast<float>(offset[a]);
+      std::copy(rgba, rgba + 4, scene_.geoms[g].rgba);
+    }
+  }
+
+  /// A decoration geom (mjv_initGeom's arguments); false when the scene is full.
+  bool AddGeom(int type, const mjtNum size[3], const mjtNum pos[3], const mjtNum mat[9], const float rgba[4]) {
+    if (scene_.ngeom >= scene_.maxgeom) return false;
+    mjvGeom* g = scene_.geoms + scene_.ngeom++;
+    mjv_initGeom(g, type, size, pos, mat, rgba);
+    g->category = mjCAT_DECOR;
+    return true;
+  }
+  void AddSphere(const Eigen::Vector3d& p, double radius, const float rgba[4]) {
+    const mjtNum size[3] = {radius, radius, radius};
+    const mjtNum pos[3] = {p.x(), p.y(), p.z()};
+    AddGeom(mjGEOM_SPHERE, size, pos, nullptr, rgba);
+  }
+  void AddCapsule(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius, const float rgba[4]) {
+    AddConnector(mjGEOM_CAPSULE, radius, a, b, rgba);
+  }
+  /// A connector geom from a to b (mjv_makeConnector: width in m, for a line in pixels).
+  void AddConnector(int type, double width, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const float rgba[4]) {
+    if ((a - b).norm() < 1e-6 || scene_.ngeom >= scene_.maxgeom) return;
+    mjvGeom* g = scene_.geoms + scene_.ngeom++;
+    mjv_initGeom(g, type, nullptr, nullptr, nullptr, rgba);
+    mjv_makeConnector(g, type, width, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
+    g->category = mjCAT_DECOR;
+  }
+
+  /// Renders the scene with `top_left` and `bottom_left` text and returns the frame, RGB, the top
+  /// row first (valid until the next call).
+  const unsigned char* Render(const std::string& top_left, const std::string& bottom_left) {
+    mjr_render(viewport_, &scene_, &context_);
+    if (!top_left.empty()) mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport_, top_left.c_str(), nullptr, &context_);
+    if (!bottom_left.empty()) {
+      mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, viewport_, bottom_left.c_str(), nullptr, &context_);
+    }
+    mjr_readPixels(pixels_.data(), nullptr, viewport_, &context_);
+    // GL's rows run bottom to top
+    const size_t row = 3ull * width_;
+    for (int y = 0; y < height_; ++y) {
+      std::memcpy(flipped_.data() + row * y, pixels_.data() + row * (height_ - 1 - y), row);
+    }
+    return flipped_.data();
+  }
+
+ private:
+  mimic::MjModelPtr model_;
+  mimic::MjDataPtr data_, second_;
+  std::vector<int> qpos_address_;
+  int pelvis_body_ = -1;
+  int width_, height_;
+  bool shadows_;
+  double floor_z_ = 0.0;
+  mjvOption option_;
+  mjvScene scene_;
+  mjvCamera camera_;
+  mjrContext context_;
+  mjrRect viewport_{};
+  std::vector<unsigned char> pixels_, flipped_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// options
+
+struct Options {
+  std::string model, trial, joints, recording, out, camera = "front", layout = "overlay", up = "auto";
+  int first = -1, last = -1;  // trial frames, file numbering; -1: not given
+  int width = 640, height = 480;
+  int samples = 0;  // multisampling
+  double fps = 0.0;  // 0: the default
+  double residual_scale = 0.030;
+  bool shadows = false;
+};
+
+/// Azimuth and elevation (deg) of a --camera value.
+std::pair<double, double> CameraAngles(const std::string& view) {
+  if (view == "front") return {180.0, -12.0};
+  if (view == "back") return {0.0, -12.0};
+  if (view == "left") return {-90.0, -12.0};   // DB's left side (+y) faces the camera
+  if (view == "right") return {90.0, -12.0};
+  if (view == "iso") return {145.0, -20.0};
+  double az = 0, el = 0;
+  char tail = 0;
+  if (std::sscanf(view.c_str(), "%lf,%lf%c", &az, &el, &tail) == 2 && std::isfinite(az) && el > -90 && el < 90) {
+    return {az, el};
+  }
+  throw std::invalid_argument("--camera: expected front, back, left, right, iso or AZIMUTH,ELEVATION (deg), got '" +
+                              view + "'");
+}
+
+/// The frame rate of the video: --fps, else the clip's rate when at most 60 Hz, else 30.
+double VideoRate(const Options& o, double clip_rate) {
+  if (o.fps > 0) return o.fps;
+  return clip_rate > 0 && clip_rate <= 60.0 ? clip_rate : 30.0;
+}
+
+/// The instants (s, from the first) at which video frames fall in a clip of `duration` s.
+int VideoFrames(double duration, double fps) { return static_cast<int>(std::floor(duration * fps + 1e-9)) + 1; }
+
+double CpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+struct Timing {
+  double render_s = 0.0;  // scene, GL and read-back
+  double render_cpu_s = 0.0;  // the same, CPU time of this process (GL's threads included)
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+};
+
+void PrintSummary(const std::string& out, int frames, int width, int height, double fps, const Timing& t) {
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t.start).count();
+  std::printf("wrote %s: %d frames, %dx%d, %.6g fps\n", out.c_str(), frames, width, height, fps);
+  std::printf("  render: %.1f frames/s (scene, GL, read-back: %.2f ms per frame, %.2f ms of CPU); overall with "
+              "encoding: %.1f frames/s\n", t.render_s > 0 ? frames / t.render_s : 0.0,
+              frames ? 1e3 * t.render_s / frames : 0.0, frames ? 1e3 * t.render_cpu_s / frames : 0.0,
+              total > 0 ? frames / total : 0.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// a trial with its joint trajectory
+
+constexpr double kMeasuredRadius = 0.016, kPredictedRadius = 0.009;  // m, the marker spheres
+
+int RenderTrial(const Options& o) {
+  const mimic::PerformerModel model = mimic::LoadPerformerModel(o.model);
+  const mimic::KinematicModel& kin = model.kinematics;
+  const mimic::JointClip clip = mimic::ReadJointClipCsv(o.joints, kin);
+  mimic::MarkerTrial trial = mimic::ReadCaptureFile(o.trial);
+  for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
+  const std::vector<int> columns = mimic::ModelColumns(model, trial);
+  {
+    // the trial in mimic's z-up world, as mimic-convert put it
+    std::vector<int> upper, lower;
+    for (size_t i = 0; i < columns.size(); ++i) {
+      const mimic::BodyPart p = model.markers[i].part;
+      if (columns[i] < 0) continue;
+      if (p == mimic::BodyPart::kHead || p == mimic::BodyPart::kTorso) upper.push_back(columns[i]);
+      if (p == mimic::BodyPart::kLeftFoot || p == mimic::BodyPart::kRightFoot) lower.push_back(columns[i]);
+    }
+    std::cerr << mimic::OrientTrial(trial, o.up, upper, lower) << "\n";
+  }
+
+  // the CSV rows to render: those of the trial's frames in FIRST-LAST
+  const int trial_last = trial.first_frame + trial.num_frames() - 1;
+  const int first = o.first >= 0 ? o.first : trial.first_frame, last = o.last >= 0 ? o.last : trial_last;
+  if (o.first >= 0 && (first < trial.first_frame || last > trial_last)) {
+    throw RenderError(o.trial + ": frames " + std::to_string(first) + "-" + std::to_string(last) + " are outside the trial (frames " +
+                      std::to_string(trial.first_frame) + "-" + std::to_string(trial_last) + ")");
+  }
+  std::vector<int> rows;
+  for (int k = 0; k < clip.num_frames(); ++k) {
+    const std::int64_t f = clip.frame[k];
+    if (f < first || f > last) continue;
+    if (f < trial.first_frame || f > trial_last) {
+      throw RenderError(o.joints + ": frame " + std::to_string(f) + " is not a frame of " + o.trial + " (frames " +
+                        std::to_string(trial.first_frame) + "-" + std::to_string(trial_last) +
+                        "): was the CSV converted from this trial?");
+    }
+    rows.push_back(k);
+  }
+  if (rows.empty()) {
+    throw RenderError(o.joints + ": no row for the trial's frames " + std::to_string(first) + "-" + std::to_string(last));
+  }
+  const double clip_rate = trial.rate_hz;
+  const double fps = VideoRate(o, clip_rate);
+  const double t0 = clip.time[rows.front()], duration = clip.time[rows.back()] - t0;
+  const int frames = VideoFrames(duration, fps);
+  // the row nearest each video frame's instant
+  std::vector<int> row_of(frames);
+  for (int v = 0, k = 0; v < frames; ++v) {
+    const double t = t0 + v / fps;
+    while (k + 1 < static_cast<int>(rows.size()) && std::abs(clip.time[rows[k + 1]] - t) <= std::abs(clip.time[rows[k]] - t)) ++k;
+    row_of[v] = rows[k];
+  }
+
+  OsMesaContext gl(o.width, o.height);
+  DbRenderer r(kin, o.width, o.height, o.samples, o.shadows);
+  mimic::KinematicsWorkspace ws(kin);
+  const std::vector<mimic::BodyPoint> points = model.BodyPoints();
+  const int pelvis_link = kin.root_link();
+  const Eigen::Isometry3d X_mj_pelvis = [&] {
+    r.SetJointAngles(r.data(), clip.theta[rows.front()]);
+    return r.X_mj_pelvis(r.data());
+  }();
+
+  // side layout: the capture volume turned so that the performer faces the camera at the first
+  // frame, its pelvis 1.1 m to DB's right at DB's pelvis height
+  const bool side = o.layout == "side";
+  Eigen::Isometry3d X_view_world = Eigen::Isometry3d::Identity();
+  if (side) {
+    mimic::UpdateKinematics(kin, clip.r[rows.front()], clip.d[rows.front()], clip.theta[rows.front()], ws);
+    const Eigen::Isometry3d X_world_pelvis = mimic::LinkPose(kin, ws, pelvis_link);
+    const Eigen::Vector3d x = ws.X_world_B.linear().col(0);
+    const double heading = std::atan2(x.y(), x.x());
+    X_view_world.linear() = Eigen::AngleAxisd(-heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Vector3d target = X_mj_pelvis.translation() + Eigen::Vector3d(0, -1.1, 0);
+    X_view_world.translation() = target - X_view_world.linear() * X_world_pelvis.translation();
+  }
+  // where the performer is drawn at frame `row`: X_view_world (side) or the pelvis on DB's
+  auto PerformerToView = [&](int row) -> Eigen::Isometry3d {
+    mimic::UpdateKinematics(kin, clip.r[row], clip.d[row], clip.theta[row], ws);
+    if (side) return X_view_world;
+    return X_mj_pelvis * mimic::LinkPose(kin, ws, pelvis_link).inverse();
+  };
+
+  // the camera: the box of DB (and, side by side, the performer's markers) over the clip
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
+  for (int v = 0; v < frames; v += std::max(1, frames / 50)) {
+    const int row = row_of[v];
+    r.SetJointAngles(r.data(), clip.theta[row]);
+    r.Extend(r.data(), Eigen::Vector3d::Zero(), lo, hi);
+    const Eigen::Isometry3d X = PerformerToView(row);
+    for (const mimic::BodyPoint& p : points) {
+      const Eigen::Vector3d q = X * mimic::PointInWorld(ws, p);
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  }
+  lo.z() = std::min(lo.z(), r.floor_z());
+  const auto [azimuth, elevation] = CameraAngles(o.camera);
+  r.Frame(lo, hi, azimuth, elevation);
+
+  VideoWriter video(o.out, o.width, o.height, fps);
+  Timing timing;
+  const float predicted_rgba[4] = {0.15f, 0.35f, 0.95f, 1.0f}, unseen_rgba[4] = {0.5f, 0.5f, 0.5f, 1.0f};
+  const float bone_rgba[4] = {0.85f, 0.55f, 0.25f, 1.0f};
+  std::vector<Eigen::Vector3d> link_view(kin.num_links());
+  char top[256], bottom[256];
+  for (int v = 0; v < frames; ++v) {
+    if (g_stop) throw RenderError("interrupted; no video written");
+    const int row = row_of[v];
+    const int f = static_cast<int>(clip.frame[row]) - trial.first_frame;
+    const auto begin = std::chrono::steady_clock::now();
+    const double cpu_begin = CpuSeconds();
+    r.SetJointAngles(r.data(), clip.theta[row]);
+    r.BeginScene(r.data());
+    const Eigen::Isometry3d X = PerformerToView(row);
+    // markers: measured coloured by residual, predicted small and blue (Eq. 3 at the CSV's pose)
+    double sum2 = 0.0;
+    int seen = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3d h = mimic::PointInWorld(ws, points[i]);
+      const int c = columns[i];
+      const bool visible = c >= 0 && trial.visible(f, c);
+      if (!visible) {
+        r.AddSphere(X * h, kPredictedRadius, unseen_rgba);
+        continue;
+      }
+      const Eigen::Vector3d y = trial.frames[f].col(c);
+      const double e = (h - y).norm();
+      float rgba[4];
+      ResidualColour(e, o.residual_scale, rgba);
+      r.AddSphere(X * y, kMeasuredRadius, rgba);
+      // the prediction, unless it lies hidden inside the measured marker's sphere
+      if (e + kPredictedRadius > kMeasuredRadius) r.AddSphere(X * h, kPredictedRadius, predicted_rgba);
+      sum2 += e * e;
+      ++seen;
+    }
+    // side by side: the performer's skeleton, its links' origins joined
+    if (side) {
+      for (int l = 0; l < kin.num_links(); ++l) link_view[l] = X * mimic::LinkPose(kin, ws, l).translation();
+      for (int l = 0; l < kin.num_links(); ++l) {
+        const int p = kin.link(l).parent;
+        if (p >= 0) r.AddCapsule(link_view[p], link_view[l], 0.018, bone_rgba);
+      }
+    }
+    std::snprintf(top, sizeof(top), "frame %lld  t %.2f s\nmarker RMS %.1f mm (%d seen)", static_cast<long long>(clip.frame[row]),
+                  clip.time[row] - t0, seen ? 1e3 * std::sqrt(sum2 / seen) : 0.0, seen);
+    std::snprintf(bottom, sizeof(bottom), "%s", side ? "performer (left), DB (right)" : "DB, markers: measured (by residual), predicted (blue)");
+    const unsigned char* rgb = r.Render(top, bottom);
+    timing.render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    timing.render_cpu_s += CpuSeconds() - cpu_begin;
+    video.Write(rgb);
+  }
+  video.Finish();
+  PrintSummary(o.out, video.frames(), o.width, o.height, fps, timing);
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// a recording: the plant beside the performer
+
+int RenderRecording(const Options& o) {
+  const mimic::KinematicModel db = mimic::KinematicModel::Db();
+  const mimic::tools::RecordedFidelityInput in = mimic::tools::ReadFidelityInput(o.recording, db.num_joints());
+  if (in.ignored_bytes) std::cerr << "warning: " << o.recording << ": " << in.ignored_bytes << " bytes at the end are not whole records\n";
+  const int64_t t0 = std::max(in.performer.t_ns.front(), in.robot.t_ns.front());
+  const int64_t t1 = std::min(in.performer.t_ns.back(), in.robot.t_ns.back());
+  if (t1 <= t0) {
+    throw RenderError(o.recording + ": the body poses (mimic/body_pose) and the plant states (mimic/plant_state) do not "
+                      "overlap in time");
+  }
+  const double fps = o.fps > 0 ? o.fps : 30.0;
+  const int frames = VideoFrames(1e-9 * static_cast<double>(t1 - t0), fps);
+
+  OsMesaContext gl(o.width, o.height);
+  DbRenderer r(db, o.width, o.height, o.samples, o.shadows);
+  const Eigen::Vector3d offset(0, -1.1, 0);  // the performer's DB, to the viewer's left
+  // the camera: both robots over the take
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
+  {
+    mimic::SeriesCursor perf(in.performer), robot(in.robot);
+    Eigen::VectorXd q(db.num_joints());
+    for (int v = 0; v < frames; v += std::max(1, frames / 50)) {
+      const int64_t t = t0 + static_cast<int64_t>(std::llround(v * 1e9 / fps));
+      if (perf.At(t, q)) {
+        r.SetJointAngles(r.data(), q);
+        r.Extend(r.data(), offset, lo, hi);
+      }
+      if (robot.At(t, q)) {
+        r.SetJointAngles(r.data(), q);
+        r.Extend(r.data(), Eigen::Vector3d::Zero(), lo, hi);
+      }
+    }
+  }
+  lo.z() = std::min(lo.z(), r.floor_z());
+  const auto [azimuth, elevation] = CameraAngles(o.camera);
+  r.Frame(lo, hi, azimuth, elevation);
+
+  VideoWriter video(o.out, o.width, o.height, fps);
+  Timing timing;
+  mimic::SeriesCursor perf(in.performer), robot(in.robot);
+  Eigen::VectorXd q_perf(db.num_joints()), q_robot(db.num_joints());
+  q_perf.setZero();
+  q_robot.setZero();
+  const std::vector<int> mocap = mimic::MocapJoints(db);
+  const float performer_rgba[4] = {0.95f, 0.6f, 0.3f, 1.0f};
+  char top[256];
+  for (int v = 0; v < frames; ++v) {
+    if (g_stop) throw RenderError("interrupted; no video written");
+    const int64_t t = t0 + static_cast<int64_t>(std::llround(v * 1e9 / fps));
+    const auto begin = std::chrono::steady_clock::now();
+    const double cpu_begin = CpuSeconds();
+    perf.At(t, q_perf);
+    robot.At(t, q_robot);
+    r.SetJointAngles(r.second(), q_perf);
+    r.SetJointAngles(r.data(), q_robot);
+    r.BeginScene(r.data());
+    r.AddRobot(r.second(), offset, performer_rgba);
+    double sum2 = 0.0;
+    for (int j : mocap) sum2 += (q_robot[j] - q_perf[j]) * (q_robot[j] - q_perf[j]);
+    std::snprintf(top, sizeof(top), "t %.2f s\nplant - performer: RMS %.1f deg over %zu mocap joints", 1e-9 * (t - t0),
+                  std::sqrt(sum2 / mocap.size()) * 180.0 / M_PI, mocap.size());
+    const unsigned char* rgb = r.Render(top, "performer (left, mimic/body_pose), DB (right, mimic/plant_state)");
+    timing.render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    timing.render_cpu_s += CpuSeconds() - cpu_begin;
+    video.Write(rgb);
+  }
+  video.Finish();
+  PrintSummary(o.out, video.frames(), o.width, o.height, fps, timing);
+  return 0;
+}
+
+/// FILE[:FIRST-LAST] into the file and the range (file numbering; -1 when absent).
+void ParseTrial(const std::string& arg, Options& o) {
+  o.trial = arg;
+  const size_t colon = arg.rfind(':');
+  if (colon == std::string::npos || colon == arg.size() - 1) return;
+  const std::string range = arg.substr(colon + 1);
+  int a = 0, b = 0;
+  char tail = 0;
+  if (std::sscanf(range.c_str(), "%d-%d%c", &a, &b, &tail) != 2 || b < a) {
+    throw std::invalid_argument("--trial: expected FILE:FIRST-LAST with FIRST <= LAST, got '" + arg + "'");
+  }
+  o.trial = arg.substr(0, colon);
+  o.first = a;
+  o.last = b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+        return argv[++i];
+      };
+      auto number = [&](double lo) {
+        const std::string v = value();
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (end == v.c_str() || *end != '\0' || !std::isfinite(x) || x < lo) {
+          throw std::invalid_argument(a + ": expected a number of at least " + std::to_string(static_cast<int>(lo)) + ", got '" + v + "'");
+        }
+        return x;
+      };
+      if (a == "-h" || a == "--help") {
+        std::cout << kUsage;
+        return 0;
+      } else if (a == "--model") o.model = value();
+      else if (a == "--trial") ParseTrial(value(), o);
+      else if (a == "--joints") o.joints = value();
+      else if (a == "--recording") o.recording = value();
+      else if (a == "--out") o.out = value();
+      else if (a == "--width") o.width = static_cast<int>(number(640));
+      else if (a == "--height") o.height = static_cast<int>(number(480));
+      else if (a == "--fps") o.fps = number(1);
+      else if (a == "--camera") o.camera = value();
+      else if (a == "--layout") o.layout = value();
+      else if (a == "--residual-scale-mm") o.residual_scale = 1e-3 * number(1);
+      else if (a == "--up") o.up = value();
+      else if (a == "--shadows") o.shadows = true;
+      else if (a == "--samples") {
+        o.samples = static_cast<int>(number(0));
+        if (o.samples > 16) throw std::invalid_argument("--samples: at most 16");
+      }
+      else throw std::invalid_argument("unknown option '" + a + "'");
+    }
+    if (o.out.empty()) throw std::invalid_argument("--out is required");
+    const bool trial_mode = !o.model.empty() || !o.trial.empty() || !o.joints.empty();
+    if (trial_mode == !o.recording.empty()) {
+      throw std::invalid_argument("give either --model, --trial and --joints, or --recording");
+    }
+    if (trial_mode && (o.model.empty() || o.trial.empty() || o.joints.empty())) {
+      throw std::invalid_argument("--model, --trial and --joints go together");
+    }
+    if (o.layout != "overlay" && o.layout != "side") throw std::invalid_argument("--layout: expected overlay or side, got '" + o.layout + "'");
+    if (o.width % 2 || o.height % 2) throw std::invalid_argument("--width and --height must be even (H.264 in yuv420p)");
+    CameraAngles(o.camera);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "mimic-render: " << e.what() << "\n(see mimic-render --help)\n";
+    return 2;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);  // a dead ffmpeg is an error from write(), not a signal
+  mju_user_error = OnMujocoError;
+  try {
+    return o.recording.empty() ? RenderTrial(o) : RenderRecording(o);
+  } catch (const std::exception& e) {
+    std::cerr << "mimic-render: " << e.what() << "\n";
+    return 1;
+  }
+}
