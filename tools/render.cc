@@ -310,7 +310,7 @@ class DbRenderer {
     mjv_defaultCamera(&camera_);
     camera_.type = mjCAMERA_FREE;
     mjr_defaultContext(&context_);
-    mjr_makeContext(m, &context_, mjFONTSCALE_150);
+    mjr_makeContext(m, &context_, mjFONTSCALE_100);
     mjr_setBuffer(mjFB_OFFSCREEN, &context_);
     if (context_.currentBuffer != mjFB_OFFSCREEN) {
       throw RenderError("no offscreen GL: MuJoCo could not use its offscreen framebuffer under OSMesa");
@@ -375,14 +375,15 @@ class DbRenderer {
     const Eigen::Vector3d forward(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
     const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
     const Eigen::Vector3d up = right.cross(forward);
+    // margins: 8 % at the sides, 25 % at the top and bottom, where the text lines are
     double distance = 0.0;
     for (int k = 0; k < 8; ++k) {
       const Eigen::Vector3d corner((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
       const Eigen::Vector3d v = corner - centre;
       const double depth = v.dot(forward);  // towards the far side: nearer corners need more room
-      distance = std::max({distance, std::abs(v.dot(right)) / tan_x - depth, std::abs(v.dot(up)) / tan_y - depth});
+      distance = std::max({distance, 1.08 * std::abs(v.dot(right)) / tan_x - depth, 1.25 * std::abs(v.dot(up)) / tan_y - depth});
     }
-    camera_.distance = 1.1 * distance;
+    camera_.distance = distance;
     std::fprintf(stderr, "camera: azimuth %.0f deg, elevation %.0f deg, %.2f m from (%.2f, %.2f, %.2f) m; the box %.2f x %.2f x %.2f m\n",
                  azimuth, elevation, camera_.distance, centre.x(), centre.y(), centre.z(), hi.x() - lo.x(), hi.y() - lo.y(),
                  hi.z() - lo.z());
@@ -635,7 +636,7 @@ int RenderTrial(const Options& o) {
   }();
 
   // side layout: the capture volume turned so that the performer faces the camera at the first
-  // frame, its pelvis 1.1 m to DB's right at DB's pelvis height
+  // frame, its pelvis 1.4 m to DB's right at DB's pelvis height
   const bool side = o.layout == "side";
   Eigen::Isometry3d X_view_world = Eigen::Isometry3d::Identity();
   if (side) {
@@ -644,7 +645,7 @@ int RenderTrial(const Options& o) {
     const Eigen::Vector3d x = ws.X_world_B.linear().col(0);
     const double heading = std::atan2(x.y(), x.x());
     X_view_world.linear() = Eigen::AngleAxisd(-heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    const Eigen::Vector3d target = X_mj_pelvis.translation() + Eigen::Vector3d(0, -1.1, 0);
+    const Eigen::Vector3d target = X_mj_pelvis.translation() + Eigen::Vector3d(0, -1.4, 0);
     X_view_world.translation() = target - X_view_world.linear() * X_world_pelvis.translation();
   }
   // where the performer is drawn at frame `row`: X_view_world (side) or the pelvis on DB's
@@ -746,7 +747,7 @@ int RenderRecording(const Options& o) {
 
   OsMesaContext gl(o.width, o.height);
   DbRenderer r(db, o.width, o.height, o.samples, o.shadows);
-  const Eigen::Vector3d offset(0, -1.1, 0);  // the performer's DB, to the viewer's left
+  const Eigen::Vector3d offset(0, -1.2, 0);  // the performer's DB, to the viewer's left
   // the camera: both robots over the take
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
   {
