@@ -32,7 +32,7 @@ rate="$(awk -F, 'NR == 3 { printf "%.6f", 1 / $2; exit }' "$joints")"
 last="$(awk -v s="$seconds" -v r="$rate" 'BEGIN { printf "%d", s * r }')"
 work="$(mktemp -d /tmp/mimic-render-bench.XXXXXX)"
 trap 'rm -rf "$work"' EXIT
-echo "render: $seconds s of the dance (frames 1-$last at $rate Hz) rendered at 60 fps, 640x480; $(nproc) CPUs, load $(cut -d' ' -f1 /proc/loadavg)"
+echo "render: $seconds s of the dance (frames 1-$last) rendered at 60 fps, 640x480 ($(printf %.1f "$rate") Hz trial); $(nproc) CPUs, load $(cut -d' ' -f1 /proc/loadavg)"
 status=0
 run() {
   local name="$1"
