@@ -1,7 +1,7 @@
 // The limiter's per-frame step allocates nothing (STYLE habit 4): LimiterCore::Step over a stream
 // that takes every branch of a tracking or held step (exact landing, the planned tracker at DB's
 // velocity, acceleration and position limits, preview, the collision guard braking a chain, a
-// rejected and an out-of-order pose, a hold and the ramp back), counted with tests/malloc_counter.h.
+// rejected and an out-of-order pose, a hold and the ramp back), counted with tests/allocation_counter.h.
 #include <cmath>
 #include <vector>
 
