@@ -2,7 +2,9 @@
 // the same estimator the ik node runs.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -26,6 +28,16 @@ joints in the model's order (rad).
   --limits human|db  joint-angle bounds: the performer's (default) or DB's stricter ones
   --markerset NAME   match the trial's labels through a marker set (aliases, prefixes)
   --solver tiny|ceres
+  --singularity-damping G
+                     gain of the continuity prior near a gimbal lock (DB's shoulder at 90 deg
+                     abduction; default 1, 0 turns it off): of near-equivalent solutions the one
+                     nearest the previous frame
+  --singularity-conditioning E
+                     where the prior acts: the joint's smallest axis singular value below E, in
+                     (0, 1) (default 0.2: the shoulder within 16 deg of 90 deg abduction)
+  --continuity-step RAD
+                     random-walk prior on every joint: a step of RAD between frames costs as much
+                     as one marker off by the RMS residual (default 0.25; 0 turns it off)
   --max-rms-mm MM    a frame whose RMS marker residual stays above this after re-initialisation
                      fails (default 50; real performers on DB's limited structure may need more)
   --report DIR       per-frame residual and iteration series (the paper's Fig. 4 and 5) as CSV,
@@ -48,6 +60,9 @@ void Progress(int done, int total) {
 int main(int argc, char** argv) {
   std::string model_path, in, out, limits = "human", markerset, solver = "tiny", report;
   double max_rms_mm = 50.0;
+  double singularity_damping = mimic::IkOptions{}.singularity_damping;
+  double singularity_conditioning = mimic::IkOptions{}.singularity_conditioning;
+  double continuity_step = mimic::IkOptions{}.continuity_step;
   mimic::TrcOptions trc;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -72,6 +87,33 @@ int main(int argc, char** argv) {
       max_rms_mm = std::atof(value().c_str());
       if (!(max_rms_mm > 0)) {
         std::cerr << "mimic-convert: --max-rms-mm must be a positive number\n";
+        return 2;
+      }
+    }
+    else if (a == "--singularity-damping") {
+      const std::string v = value();
+      char* end = nullptr;
+      singularity_damping = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(singularity_damping >= 0.0) || !std::isfinite(singularity_damping)) {
+        std::cerr << "mimic-convert: --singularity-damping: expected a number >= 0, got '" << v << "'\n";
+        return 2;
+      }
+    }
+    else if (a == "--singularity-conditioning") {
+      const std::string v = value();
+      char* end = nullptr;
+      singularity_conditioning = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(singularity_conditioning > 0.0 && singularity_conditioning < 1.0)) {
+        std::cerr << "mimic-convert: --singularity-conditioning: expected a number in (0, 1), got '" << v << "'\n";
+        return 2;
+      }
+    }
+    else if (a == "--continuity-step") {
+      const std::string v = value();
+      char* end = nullptr;
+      continuity_step = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(continuity_step >= 0.0) || !std::isfinite(continuity_step)) {
+        std::cerr << "mimic-convert: --continuity-step: expected a number >= 0, got '" << v << "'\n";
         return 2;
       }
     }
@@ -111,6 +153,9 @@ int main(int argc, char** argv) {
     options.bounds = limits == "db" ? mimic::IkBounds::kDb : mimic::IkBounds::kHuman;
     options.solver = solver == "ceres" ? mimic::IkSolver::kCeres : mimic::IkSolver::kTiny;
     options.max_rms_residual = max_rms_mm * 1e-3;
+    options.singularity_damping = singularity_damping;
+    options.singularity_conditioning = singularity_conditioning;
+    options.continuity_step = continuity_step;
     const mimic::ConvertedTrial c = mimic::ConvertTrial(model, trial, columns, options, Progress);
     mimic::WriteJointsCsv(c, trial, model.kinematics, out);
     const mimic::ConvertSummary s = mimic::Summarise(c, model.kinematics, options.bounds);
@@ -123,6 +168,22 @@ int main(int argc, char** argv) {
                 s.iterations_mean);
     std::printf("  solve time per frame: median %.1f us, p99 %.1f us\n", s.solve_median * 1e6, s.solve_p99 * 1e6);
     std::printf("  joints outside the %s limits: %d\n", limits.c_str(), s.joints_outside_limits);
+    // flips (flip_detector.h): a jump of an angle that the markers of the parts it moves do not show
+    std::printf("  steps above %.2f rad between frames: %d frames; flips (markers within %.0f mm): %d, %d of them "
+                "at a re-initialisation\n",
+                options.flips.angle_jump, s.jumps, options.flips.marker_travel * 1e3, s.flips, s.flips_reinitialised);
+    for (int j = 0; j < model.kinematics.num_joints(); ++j) {
+      if (s.jumps_per_joint[j] == 0) continue;
+      std::printf("    %-16s %4d steps, %4d flips\n", model.kinematics.joint(j).name.c_str(), s.jumps_per_joint[j],
+                  s.flips_per_joint[j]);
+    }
+    if (!s.flip_frames.empty()) {
+      std::printf("  flip frames:");
+      for (size_t k = 0; k < s.flip_frames.size() && k < 20; ++k) {
+        std::printf(" %d", trial.first_frame + s.flip_frames[k]);
+      }
+      std::printf(s.flip_frames.size() > 20 ? " ...\n" : "\n");
+    }
     std::printf("wrote %s\n", out.c_str());
     if (!report.empty()) {
       std::filesystem::create_directories(report);

@@ -88,9 +88,21 @@ ConvertedTrial ConvertTrial(const PerformerModel& model, const MarkerTrial& tria
 
 ConvertSummary Summarise(const ConvertedTrial& c, const KinematicModel& model, IkBounds bounds) {
   ConvertSummary s;
+  s.jumps_per_joint.assign(model.num_joints(), 0);
+  s.flips_per_joint.assign(model.num_joints(), 0);
   std::vector<double> residual, iterations, solve;
   for (const IkResult& r : c.frames) {
     ++s.frames;
+    s.jumps += r.jumped != 0;
+    if (r.flipped != 0) {
+      ++s.flips;
+      s.flips_reinitialised += r.status == IkStatus::kReinitialised;
+      s.flip_frames.push_back(s.frames - 1);
+    }
+    for (int j = 0; j < model.num_joints(); ++j) {
+      s.jumps_per_joint[j] += (r.jumped >> j) & 1u;
+      s.flips_per_joint[j] += (r.flipped >> j) & 1u;
+    }
     switch (r.status) {
       case IkStatus::kOk: ++s.ok; break;
       case IkStatus::kReinitialised: ++s.reinitialised; break;
@@ -142,13 +154,15 @@ void WriteJointsCsv(const ConvertedTrial& c, const MarkerTrial& trial, const Kin
 
 void WriteSeriesCsv(const ConvertedTrial& c, const MarkerTrial& trial, const std::string& path) {
   WriteAtomically(path, [&](std::ostream& out) {
-    out << "frame,time,status,residual_median_mm,residual_rms_mm,residual_max_mm,iterations,solve_us,markers_used\n";
+    out << "frame,time,status,residual_median_mm,residual_rms_mm,residual_max_mm,iterations,solve_us,markers_used,"
+           "jumped,flipped\n";
     char buf[256];
     for (size_t f = 0; f < c.frames.size(); ++f) {
       const IkResult& r = c.frames[f];
-      std::snprintf(buf, sizeof(buf), "%d,%.6f,%s,%.4f,%.4f,%.4f,%d,%.2f,%d\n", trial.first_frame + static_cast<int>(f),
-                    f / trial.rate_hz, StatusName(r.status), r.median_residual * 1e3, r.rms_residual * 1e3,
-                    r.max_residual * 1e3, r.iterations, r.solve_time * 1e6, r.markers_used);
+      std::snprintf(buf, sizeof(buf), "%d,%.6f,%s,%.4f,%.4f,%.4f,%d,%.2f,%d,%u,%u\n",
+                    trial.first_frame + static_cast<int>(f), f / trial.rate_hz, StatusName(r.status),
+                    r.median_residual * 1e3, r.rms_residual * 1e3, r.max_residual * 1e3, r.iterations,
+                    r.solve_time * 1e6, r.markers_used, r.jumped, r.flipped);
       out << buf;
     }
   });

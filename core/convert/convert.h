@@ -36,6 +36,12 @@ struct ConvertSummary {
   double iterations_median = 0.0, iterations_mean = 0.0;
   double solve_median = 0.0, solve_p99 = 0.0;         ///< per-frame solve time (s)
   int joints_outside_limits = 0;  ///< frame-joints outside the bounds in force (expected 0)
+  /// Steps between consecutive solved frames (flip_detector.h, IkOptions::flips): frames in which
+  /// some joint angle jumped, frames in which some joint flipped (jumped while its markers stayed),
+  /// and of those the frames that were re-initialised (a flip there is reported with its cause).
+  int jumps = 0, flips = 0, flips_reinitialised = 0;
+  std::vector<int> jumps_per_joint, flips_per_joint;  ///< (num_joints) frames per joint
+  std::vector<int> flip_frames;                       ///< trial frame indices (0-based) of the flips
 };
 ConvertSummary Summarise(const ConvertedTrial& converted, const KinematicModel& model, IkBounds bounds);
 
@@ -46,7 +52,8 @@ void WriteJointsCsv(const ConvertedTrial& converted, const MarkerTrial& trial, c
                     const std::string& path);
 
 /// Writes the per-frame series (frame, time, status, median/RMS/max residual in mm, iterations,
-/// solve time in us, markers used) as CSV, atomically.
+/// solve time in us, markers used, and the jumped and flipped joints as bit masks: bit j for model
+/// joint j) as CSV, atomically.
 void WriteSeriesCsv(const ConvertedTrial& converted, const MarkerTrial& trial, const std::string& path);
 
 }  // namespace mimic

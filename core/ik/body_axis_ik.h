@@ -26,9 +26,16 @@ struct BodyAxisJoint {
 /// R_proximal_distal does (rotation about that axis is not reachable and is dropped), and for
 /// n = 1 the angle that best fits the rotation about the single axis. Of the two solutions that
 /// n = 2 and n = 3 have, the one nearer the bounds is taken (each angle shifted by 2 pi where that
-/// brings it nearer); angles are then clamped to their bounds. Returns false, leaving `theta`
-/// untouched, when n is not 1, 2 or 3 or two joints share an axis.
+/// brings it nearer); angles are then clamped to their bounds. With a `reference` (one angle per
+/// joint, rad; empty for none), ties go to the solution nearest it: of the two solutions, when both
+/// are as near the bounds, and of the 2 pi shifts; and for n = 3 near the gimbal lock (|cos| of
+/// the middle angle below `lock_cosine`: the first and third axes (nearly) aligned, where only
+/// their sum or difference is determined, exactly at the lock) the first and third angles are
+/// split as near the reference as that sum allows; away from the exact lock the split is then an
+/// approximation of R (within about |cos beta| times the shift), to be refined. Returns false,
+/// leaving `theta` untouched, when n is not 1, 2 or 3 or two joints share an axis.
 bool SolveBodyAxisJoints(std::span<const BodyAxisJoint> joints, const Eigen::Matrix3d& R_proximal_distal,
-                         std::span<double> theta);
+                         std::span<double> theta, std::span<const double> reference = {},
+                         double lock_cosine = 0.05);
 
 }  // namespace mimic

@@ -27,6 +27,14 @@ void IkOptions::Validate(int num_markers) const {
             "entry " + std::to_string(i) + " is negative or not finite");
   }
   Require(std::isfinite(prior_stiffness) && prior_stiffness > 0.0, "prior_stiffness", "must be positive");
+  Require(std::isfinite(singularity_damping) && singularity_damping >= 0.0, "singularity_damping",
+          "must not be negative");
+  Require(singularity_conditioning > 0.0 && singularity_conditioning < 1.0, "singularity_conditioning",
+          "must be in (0, 1)");
+  Require(std::isfinite(continuity_step) && continuity_step >= 0.0, "continuity_step", "must not be negative");
+  Require(std::isfinite(flips.angle_jump) && flips.angle_jump > 0.0, "flips.angle_jump", "must be positive");
+  Require(std::isfinite(flips.marker_travel) && flips.marker_travel > 0.0, "flips.marker_travel",
+          "must be positive");
   Require(std::isfinite(absurd_coordinate) && absurd_coordinate > 0.0, "absurd_coordinate",
           "must be positive");
   Require(min_markers >= 3, "min_markers", "must be at least 3");

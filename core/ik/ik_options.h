@@ -8,6 +8,16 @@
 
 namespace mimic {
 
+/// Thresholds of a flip (flip_detector.h): a jump of a joint angle between consecutive estimates
+/// that the markers do not show.
+struct FlipOptions {
+  /// A joint-angle change between consecutive estimates above this is a jump (rad). 0.25 rad a
+  /// frame is 30 rad/s at 120 Hz, beyond DB's velocity limits. > 0.
+  double angle_jump = 0.25;
+  /// A jump is a flip when no marker of the parts the joint moves travelled more than this (m). > 0.
+  double marker_travel = 0.02;
+};
+
 /// Which box bounds Eq. 10 uses for the estimated joint angles.
 enum class IkBounds {
   kHuman,  ///< the performer's range of motion (Joint::human_lower / human_upper)
@@ -55,6 +65,26 @@ struct IkOptions {
   /// Weak prior, m/rad: a joint that no visible marker observes in a frame gets the residual
   /// prior_stiffness * (theta - theta_previous), so it keeps its previous angle. > 0.
   double prior_stiffness = 0.01;
+
+  /// Continuity prior at singular joints (continuity_prior.h, DESIGN section 10): near the gimbal
+  /// lock of a 3-axis joint (DB's shoulder at 90 deg abduction), where markers cannot tell apart the
+  /// angle sets that turn the part the same way, the solve adds the residual s (v . (theta -
+  /// theta_previous)) along the lock's null direction v, s^2 = singularity_damping * K *
+  /// (epsilon^2 - sigma^2) while the smallest singular value sigma of the joint's axis matrix is
+  /// below epsilon = singularity_conditioning, else 0 (K: the markers' squared distances from the
+  /// joint centre, m^2): of the near-equivalent solutions, the one nearest the previous frame.
+  /// Damping: a dimensionless gain >= 0 (1: the cost's curvature along v kept at that of sigma =
+  /// epsilon; 0: off). Conditioning in (0, 1).
+  double singularity_damping = 1.0;
+  double singularity_conditioning = 0.2;
+  /// Random-walk prior on every estimated joint (rad per frame, 0: off): each gets the residual
+  /// (rms / continuity_step) (theta - theta_previous), rms the running RMS marker residual (m).
+  /// With markers of noise rms, a step of this size costs as much as one marker off by the noise:
+  /// a poorly fitting model's flat valleys are crossed slowly, not jumped. >= 0.
+  double continuity_step = 0.25;
+
+  /// What counts as a flip (flip_detector.h), counted in IkResult::flipped and IkStats::flips.
+  FlipOptions flips;
 
   /// A coordinate whose magnitude exceeds this (m) is absurd: the marker counts as missing. > 0.
   double absurd_coordinate = 100.0;

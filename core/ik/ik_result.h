@@ -14,6 +14,9 @@ namespace mimic {
 /// Upper bound on the number of joints of a model the estimator accepts (DB has 30).
 inline constexpr int kIkMaxJoints = 32;
 
+/// A set of model joints: bit j for joint j (kIkMaxJoints <= 32).
+using JointMask = std::uint32_t;
+
 /// Joint angles in the model's joint order (rad), stored inline (no heap).
 using IkJointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kIkMaxJoints, 1>;
 
@@ -65,6 +68,11 @@ struct IkResult {
   int markers_used = 0;      ///< valid markers that entered the solve
   int markers_missing = 0;   ///< markers with a NaN or infinite coordinate (not seen)
   int markers_absurd = 0;    ///< markers with a coordinate beyond IkOptions::absurd_coordinate
+  /// Joints whose angle jumped between the previous solved frame and this one (more than
+  /// FlipOptions::angle_jump), and of those the ones that flipped: a jump the markers do not show
+  /// (flip_detector.h). 0 for held and failed frames.
+  JointMask jumped = 0;
+  JointMask flipped = 0;
 
   /// g(r, d) as a transform.
   Eigen::Isometry3d X_world_B() const { return PoseFromVectors(r_world_B, p_world_B); }
@@ -82,6 +90,9 @@ struct IkStats {
   std::int64_t reinit_residual = 0;  ///< frames where a jump in the residual triggered the initialiser
   std::int64_t markers_missing = 0;  ///< marker-frames with a NaN or infinite coordinate
   std::int64_t markers_absurd = 0;   ///< marker-frames with an absurd coordinate
+  std::int64_t jumps = 0;               ///< solved frames in which some joint jumped (IkResult::jumped)
+  std::int64_t flips = 0;               ///< solved frames in which some joint flipped (IkResult::flipped)
+  std::int64_t flips_reinitialised = 0; ///< of those, frames that were re-initialised (kReinitialised)
 };
 
 }  // namespace mimic

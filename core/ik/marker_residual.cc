@@ -7,7 +7,7 @@
 namespace mimic {
 
 MarkerResidual::MarkerResidual(const KinematicModel& model, std::span<const BodyPoint> markers,
-                               std::span<const double> weights, IkBounds bounds)
+                               std::span<const double> weights, IkBounds bounds, int num_linear_priors)
     : model_(&model),
       markers_(markers.begin(), markers.end()),
       estimated_index_(model.num_joints(), -1),
@@ -61,6 +61,10 @@ MarkerResidual::MarkerResidual(const KinematicModel& model, std::span<const Body
   row_weight_ = Eigen::VectorXd::Zero(3 * m);
   prior_stiffness_ = Eigen::VectorXd::Zero(num_estimated());
   prior_theta_ = Eigen::VectorXd::Zero(num_estimated());
+  if (num_linear_priors < 0) throw IkConfigError("MarkerResidual: a negative number of linear priors");
+  linear_unknowns_.assign(num_linear_priors, {0, 0, 0});
+  linear_c_.assign(num_linear_priors, Eigen::Vector3d::Zero());
+  linear_reference_.assign(num_linear_priors, Eigen::Vector3d::Zero());
   theta_ = Eigen::VectorXd::Zero(model.num_joints());
   p_ = Eigen::VectorXd::Zero(3 * m);
   J_all_ = Eigen::MatrixXd::Zero(3 * m, 6 + model.num_joints());
@@ -78,11 +82,26 @@ void MarkerResidual::SetMarkers(std::span<const int> used, const Eigen::Ref<cons
     observed_ |= moved_by_[i];
   }
   prior_stiffness_.setZero();
+  for (Eigen::Vector3d& c : linear_c_) c.setZero();
 }
 
 void MarkerResidual::SetPrior(int e, double stiffness, double theta_prior) {
   prior_stiffness_[e] = stiffness;
   prior_theta_[e] = theta_prior;
+}
+
+void MarkerResidual::SetLinearPrior(int g, const std::array<int, 3>& unknowns, const Eigen::Vector3d& c,
+                                    const Eigen::Vector3d& reference) {
+  linear_unknowns_[g] = unknowns;
+  linear_c_[g] = c;
+  linear_reference_[g] = reference;
+}
+
+double MarkerResidual::LinearPriorResidual(int g, const double* x) const {
+  const std::array<int, 3>& u = linear_unknowns_[g];
+  const Eigen::Vector3d& c = linear_c_[g];
+  const Eigen::Vector3d& ref = linear_reference_[g];
+  return c[0] * (x[u[0]] - ref[0]) + c[1] * (x[u[1]] - ref[1]) + c[2] * (x[u[2]] - ref[2]);
 }
 
 void MarkerResidual::LoadConfiguration(const double* x) {
@@ -110,7 +129,9 @@ void MarkerResidual::Evaluate(const double* x, double* residuals, double* jacobi
   res.head(rows_used) = row_weight_.head(rows_used).cwiseProduct(p_.head(rows_used) - y_used_.head(rows_used));
   res.segment(rows_used, 3 * m - rows_used).setZero();
   const Eigen::Map<const Eigen::VectorXd> theta_e(x + 6, ne);
-  res.tail(ne) = prior_stiffness_.cwiseProduct(theta_e - prior_theta_);
+  res.segment(3 * m, ne) = prior_stiffness_.cwiseProduct(theta_e - prior_theta_);
+  const int nl = num_linear_priors();
+  for (int g = 0; g < nl; ++g) res[3 * m + ne + g] = LinearPriorResidual(g, x);
   if (jacobian == nullptr) return;
 
   // Jacobian: root pose columns, then the estimated joints' columns, then the prior diagonal
@@ -124,6 +145,9 @@ void MarkerResidual::Evaluate(const double* x, double* residuals, double* jacobi
         row_weight_.head(rows_used).cwiseProduct(J_all_.col(6 + estimated_joint_[e]).head(rows_used));
     J(3 * m + e, 6 + e) = prior_stiffness_[e];
   }
+  for (int g = 0; g < nl; ++g) {
+    for (int a = 0; a < 3; ++a) J(3 * m + ne + g, linear_unknowns_[g][a]) += linear_c_[g][a];
+  }
 }
 
 double MarkerResidual::Cost(const double* x) {
@@ -135,6 +159,10 @@ double MarkerResidual::Cost(const double* x) {
   }
   for (int e = 0; e < num_estimated(); ++e) {
     const double r = prior_stiffness_[e] * (x[6 + e] - prior_theta_[e]);
+    sum += r * r;
+  }
+  for (int g = 0; g < num_linear_priors(); ++g) {
+    const double r = LinearPriorResidual(g, x);
     sum += r * r;
   }
   return 0.5 * sum;

@@ -20,9 +20,14 @@ MotionEstimator::MotionEstimator(const KinematicModel& model, std::span<const Bo
                                  const IkOptions& options)
     : model_(std::make_unique<const KinematicModel>(model)), options_(options) {
   options_.Validate(static_cast<int>(markers.size()));
-  residual_ = std::make_unique<MarkerResidual>(*model_, markers, options_.marker_weights, options_.bounds);
+  const std::vector<ThreeAxisJoint> three_axis = FindThreeAxisJoints(*model_);
+  residual_ = std::make_unique<MarkerResidual>(*model_, markers, options_.marker_weights, options_.bounds,
+                                               static_cast<int>(three_axis.size()));
   solver_ = MakeFrameSolver(*residual_, options_);
   initializer_ = std::make_unique<PoseInitializer>(*residual_);
+  continuity_ = std::make_unique<ContinuityPrior>(*residual_, three_axis, options_.singularity_damping,
+                                                  options_.singularity_conditioning);
+  flips_ = std::make_unique<FlipDetector>(*model_, markers, options_.flips);
 
   const int m = residual_->num_markers();
   const int nu = residual_->num_unknowns();
@@ -33,6 +38,7 @@ MotionEstimator::MotionEstimator(const KinematicModel& model, std::span<const Bo
   x_before_.assign(nu, 0.0);
   x_warm_.assign(nu, 0.0);
   x_default_.assign(nu, 0.0);
+  x_reference_.assign(nu, 0.0);
   errors_.assign(m, 0.0);
   y_raw_ = Eigen::Matrix3Xd::Constant(3, m, kNaN);
   p_model_1_ = Eigen::Matrix3Xd::Zero(3, m);
@@ -47,6 +53,7 @@ void MotionEstimator::Reset() {
   raw_frame_ = std::numeric_limits<std::int64_t>::min();
   rms_average_ = 0.0;
   stats_ = IkStats{};
+  flips_->Reset();
 }
 
 const IkResult& MotionEstimator::Estimate(const IkFrameInfo& info,
@@ -65,6 +72,7 @@ const IkResult& MotionEstimator::Estimate(const IkFrameInfo& info,
   result_.source = info;
   result_.reinit_reason = IkReinitReason::kNone;
   result_.iterations = 0;
+  result_.jumped = result_.flipped = 0;
   ++stats_.frames;
 
   // why the initialiser must run, if it must (the residual test comes after the warm solve)
@@ -134,6 +142,14 @@ const IkResult& MotionEstimator::Estimate(const IkFrameInfo& info,
       residual_->SetPrior(e, options_.prior_stiffness, has_estimate_ ? x_previous_[6 + e] : 0.0);
     }
   }
+  // near a gimbal lock: the continuity prior toward the previous frame
+  if (has_estimate_) continuity_->Apply(x_previous_.data());
+  if (has_estimate_ && options_.continuity_step > 0.0 && rms_average_ > 0.0) {
+    const double s = rms_average_ / options_.continuity_step;
+    for (int e = 0; e < residual_->num_estimated(); ++e) {
+      if (residual_->observed(e)) residual_->SetPrior(e, s, x_previous_[6 + e]);
+    }
+  }
 
   // warm start; a diverged or jumping solution calls for the initialiser
   double median = 0.0, max = 0.0, rms = 0.0;
@@ -167,6 +183,15 @@ const IkResult& MotionEstimator::Estimate(const IkFrameInfo& info,
       x_default_[6 + e] = (has_estimate_ && !residual_->observed(e)) ? x_previous_[6 + e] : 0.0;
     }
     initializer_->Initialize(used, y_world_, x_default_.data(), has_estimate_, x_.data());
+    // a locked joint's angles split nearest the previous frame (else nearest the defaults), and
+    // held there by the continuity prior
+    if (has_estimate_) {
+      continuity_->NearestBranch(x_previous_.data(), x_.data());
+    } else {
+      continuity_->NearestBranch(x_default_.data(), x_.data());
+      x_reference_ = x_;
+      continuity_->Apply(x_reference_.data());
+    }
     const FrameSolveSummary s = solver_->Solve(x_.data());
     result_.iterations += s.iterations;
     if (have_warm && warm_cost <= s.final_cost) {
@@ -197,6 +222,14 @@ const IkResult& MotionEstimator::Estimate(const IkFrameInfo& info,
     WritePose(x_);
     result_.status = reinitialised ? IkStatus::kReinitialised : IkStatus::kOk;
     ++(reinitialised ? stats_.reinitialised : stats_.ok);
+    const FlipVerdict verdict = flips_->Update(result_.theta, y_raw_);
+    result_.jumped = verdict.jumped;
+    result_.flipped = verdict.flipped;
+    stats_.jumps += verdict.jumped != 0;
+    if (verdict.flipped != 0) {
+      ++stats_.flips;
+      stats_.flips_reinitialised += reinitialised;
+    }
     const bool continuous = has_estimate_ && !reinitialised && reason != IkReinitReason::kGap;
     rms_average_ = continuous ? (1.0 - kRmsAverageGain) * rms_average_ + kRmsAverageGain * rms : rms;
     x_before_ = x_previous_;

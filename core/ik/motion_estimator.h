@@ -33,7 +33,18 @@
 ///    re-initialised; of the two solutions the one with the lower cost is kept, so a diverged
 ///    solution is not propagated. A solution still above max_rms_residual fails (kFailed) and the
 ///    next frame starts from the initialiser again.
+///    Near the gimbal lock of a 3-axis joint (DB's shoulder at 90 deg abduction) both solves carry
+///    the continuity prior of continuity_prior.h toward the previous frame, and the initialiser's
+///    angles of such a joint are re-split nearest the previous frame (on a first frame, nearest
+///    DB's zero angles) before they are refined: of the near-equivalent solutions, the nearest.
+///    Every observed joint also gets the random-walk prior (rms / IkOptions::continuity_step)
+///    (theta - theta_previous), rms the running RMS residual: where a poorly fitting model leaves a
+///    flat valley (e.g. waist roll against the hip abductions of a turned-out stance), the solution
+///    moves along it by steps, not by a jump; with a good fit (rms of the noise) it costs nothing.
 /// 5. The root rotation vector is wrapped to |r| <= pi after every solve.
+/// 6. Flips (flip_detector.h): every solved frame is compared with the previous solved frame;
+///    IkResult::flipped names the joints that jumped while their markers stayed, IkStats::flips
+///    counts the frames, flips_reinitialised those of them that were re-initialised.
 ///
 /// Solver (IkOptions::solver): ceres::TinySolver with projected bounds (tiny_frame_solver.h), chosen
 /// by measurement (tests/bench/ik_benchmark.cc: DB's model, 46 markers, 120 Hz, 0.2 mm noise, 5 %
@@ -62,6 +73,8 @@
 
 #include <Eigen/Core>
 
+#include "core/ik/continuity_prior.h"
+#include "core/ik/flip_detector.h"
 #include "core/ik/frame_solver.h"
 #include "core/ik/ik_options.h"
 #include "core/ik/ik_result.h"
@@ -113,6 +126,8 @@ class MotionEstimator {
   std::unique_ptr<MarkerResidual> residual_;
   std::unique_ptr<FrameSolver> solver_;
   std::unique_ptr<PoseInitializer> initializer_;
+  std::unique_ptr<ContinuityPrior> continuity_;
+  std::unique_ptr<FlipDetector> flips_;
 
   // per-frame buffers, sized once
   std::vector<int> used_;            // (num_markers) valid markers of the frame
@@ -122,6 +137,7 @@ class MotionEstimator {
   std::vector<double> x_before_;     // (num_unknowns) the accepted solution before it
   std::vector<double> x_warm_;       // (num_unknowns) warm-started solution kept for comparison
   std::vector<double> x_default_;    // (num_unknowns) initialiser defaults
+  std::vector<double> x_reference_;  // (num_unknowns) first frame: the continuity prior's reference
   std::vector<double> errors_;       // (num_markers) marker residuals
   Eigen::Matrix3Xd y_raw_;           // (3 x num_markers) the previous frame's valid measurements, NaN elsewhere
   Eigen::Matrix3Xd p_model_1_, p_model_2_;  // (3 x num_markers) model markers at the last two solved frames

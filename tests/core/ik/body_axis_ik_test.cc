@@ -104,6 +104,47 @@ TEST(BodyAxisIkTest, AnglesNearPiAreShiftedIntoBoundsBeyondPi) {
   EXPECT_NEAR(theta[0], 190 * kDeg, kExact);
 }
 
+TEST(BodyAxisIkTest, AReferenceChoosesBetweenTheTwoSolutions) {
+  // shoulder-like group, both solutions within the bounds: abduction 80 deg with flexion 20 deg, or
+  // abduction 100 deg with the flexion and the rotation turned by 180 deg
+  const std::vector<BodyAxisJoint> joints = {
+      {1, -1.0, -M_PI, M_PI}, {0, 1.0, -30 * kDeg, 180 * kDeg}, {2, 1.0, -M_PI, M_PI}};
+  const std::vector<double> first = {20 * kDeg, 80 * kDeg, 10 * kDeg};
+  const Eigen::Matrix3d rotation = Product(joints, first);
+  std::vector<double> theta(3, 0.0);
+  ASSERT_TRUE(SolveBodyAxisJoints(joints, rotation, theta));  // no reference: the first solution
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(theta[a], first[a], kExact) << a;
+  const std::vector<double> near_second = {-150 * kDeg, 95 * kDeg, -160 * kDeg};
+  ASSERT_TRUE(SolveBodyAxisJoints(joints, rotation, theta, near_second));
+  EXPECT_NEAR(theta[1], 100 * kDeg, kExact);
+  EXPECT_TRUE(Product(joints, theta).isApprox(rotation, kExact));
+  for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(theta[a] - near_second[a]), 0.5) << a;
+}
+
+TEST(BodyAxisIkTest, AtTheGimbalLockTheSplitIsNearestTheReference) {
+  // abduction 90 deg: flexion (y) and rotation (z) turn about the same line; the rotation fixes
+  // only a combination of the two, and every split of it is exact
+  const std::vector<BodyAxisJoint> joints = {
+      {1, -1.0, -60 * kDeg, 180 * kDeg}, {0, 1.0, -30 * kDeg, 180 * kDeg}, {2, 1.0, -70 * kDeg, 90 * kDeg}};
+  const std::vector<double> truth = {50 * kDeg, 90 * kDeg, -20 * kDeg};
+  const Eigen::Matrix3d rotation = Product(joints, truth);
+  std::vector<double> theta(3, 0.0);
+  for (const std::vector<double>& reference :
+       {std::vector<double>{50 * kDeg, 90 * kDeg, -20 * kDeg}, std::vector<double>{0.0, 90 * kDeg, 0.0},
+        std::vector<double>{80 * kDeg, 85 * kDeg, 10 * kDeg}}) {
+    ASSERT_TRUE(SolveBodyAxisJoints(joints, rotation, theta, reference));
+    EXPECT_TRUE(Product(joints, theta).isApprox(rotation, 1e-9));
+    EXPECT_NEAR(theta[1], 90 * kDeg, 1e-6);
+    // the split moves flexion and rotation alike from the reference: half the difference each
+    const double d0 = theta[0] - reference[0], d2 = theta[2] - reference[2];
+    EXPECT_NEAR(std::abs(d0), std::abs(d2), 1e-6) << reference[0] / kDeg;
+  }
+  // the reference that is itself a split of this rotation is returned as it is
+  ASSERT_TRUE(SolveBodyAxisJoints(joints, rotation, theta, std::vector<double>{20 * kDeg, 90 * kDeg, 10 * kDeg}));
+  EXPECT_NEAR(theta[0], 20 * kDeg, 1e-6);
+  EXPECT_NEAR(theta[2], 10 * kDeg, 1e-6);
+}
+
 TEST(BodyAxisIkTest, RejectsGroupsItCannotSolve) {
   std::vector<double> theta(4, 7.0);
   const std::vector<BodyAxisJoint> repeated = {{1, 1.0, -1.0, 1.0}, {1, 1.0, -1.0, 1.0}};
