@@ -33,6 +33,12 @@ int main(int argc, char** argv) {
   flags.Bool("strobe-correction", &options.strobe_correction, "correct each marker for its OPTOTRAK strobe instant");
   flags.Int("min-markers", &options.min_markers, "frames with fewer valid markers are held", 3, 128);
   flags.Int("max-iterations", &options.max_iterations, "solver iterations per frame", 2, 1000);
+  flags.Double("singularity-damping", &options.singularity_damping,
+               "gain of the continuity prior near a gimbal lock (0: off): of near-equivalent solutions "
+               "the one nearest the previous frame", 0, 100);
+  flags.Double("continuity-step", &options.continuity_step,
+               "random-walk prior: a joint step of this (rad) costs one marker off by the RMS residual (0: off)", 0,
+               10);
   flags.String("transport", &dds.transport, "DDS transport", {"shm", "udp"});
   flags.Int("domain", &dds.domain, "DDS domain id", 0, 232);
   flags.String("qos", &dds.qos_file, "QoS profiles file (default nodes/qos/mimic_qos.xml)");
@@ -90,16 +96,23 @@ int main(int argc, char** argv) {
         status.AddLatency(pose->stamps().ik_done_ns() - pose->stamps().capture_ns());
       }
       const mimic::IkStats& s = core.stats();
-      char extra[192];
+      char extra[256];
       std::snprintf(extra, sizeof(extra),
-                    "dropped %llu | residual rms %.2f mm | iterations %d | reinit %lld held %lld failed %lld | bad %llu",
+                    "dropped %llu | residual rms %.2f mm | iterations %d | reinit %lld held %lld failed %lld | "
+                    "flips %lld (%lld at reinit) | bad %llu",
                     static_cast<unsigned long long>(lost), core.last().rms_residual * 1e3, core.last().iterations,
                     static_cast<long long>(s.reinitialised), static_cast<long long>(s.held),
-                    static_cast<long long>(s.failed), static_cast<unsigned long long>(core.bad_coordinates()));
+                    static_cast<long long>(s.failed), static_cast<long long>(s.flips),
+                    static_cast<long long>(s.flips_reinitialised),
+                    static_cast<unsigned long long>(core.bad_coordinates()));
       status.MaybePrint(mn::MonotonicNs(), extra);
     }
-    std::printf("mimic-ik: %llu poses, %llu frames dropped\n", static_cast<unsigned long long>(seq),
-                static_cast<unsigned long long>(lost));
+    const mimic::IkStats& s = core.stats();
+    std::printf("mimic-ik: %llu poses, %llu frames dropped, %lld re-initialised, %lld flips (%lld at a "
+                "re-initialisation)\n",
+                static_cast<unsigned long long>(seq), static_cast<unsigned long long>(lost),
+                static_cast<long long>(s.reinitialised), static_cast<long long>(s.flips),
+                static_cast<long long>(s.flips_reinitialised));
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "mimic-ik: " << e.what() << "\n";

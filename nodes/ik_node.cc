@@ -98,6 +98,8 @@ void IkNodeCore::Fill(const mimic_msgs::msg::MarkerFrame& frame, const IkResult&
   pose.solve_ns(static_cast<int64_t>(r.solve_time * 1e9));
   pose.status(StatusCode(r.status));
   pose.frames_dropped(frames_dropped);
+  pose.flipped(r.flipped);
+  pose.flips(static_cast<uint64_t>(estimator_.stats().flips));
 }
 
 }  // namespace mimic::nodes

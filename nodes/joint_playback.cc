@@ -84,6 +84,8 @@ bool JointPlaybackCore::Fill(int64_t k, int64_t start_ns, mimic_msgs::msg::BodyP
   out.solve_ns(0);
   out.status(mimic_msgs::msg::POSE_OK);
   out.frames_dropped(0);
+  out.flipped(0);
+  out.flips(0);
   return true;
 }
 

@@ -89,9 +89,9 @@ std::string Values(const msg::BodyPose& p) {
   Put(s, " num_joints=%" PRIu32, p.num_joints());
   PutDoubles(s, "joint_angles", p.joint_angles().data(), Joints(p.num_joints()));
   Put(s, " residual=%.17g,%.17g,%.17g markers_used=%" PRIu32 " iterations=%" PRIu32 " solve_ns=%" PRId64
-         " status=%u frames_dropped=%" PRIu64,
+         " status=%u frames_dropped=%" PRIu64 " flipped=%" PRIu32 " flips=%" PRIu64,
       p.residual_median(), p.residual_rms(), p.residual_max(), p.markers_used(), p.iterations(), p.solve_ns(),
-      static_cast<unsigned>(p.status()), p.frames_dropped());
+      static_cast<unsigned>(p.status()), p.frames_dropped(), p.flipped(), p.flips());
   return s;
 }
 std::string Values(const msg::JointCommand& c) {
@@ -329,6 +329,8 @@ msg::BodyPose Pose(uint64_t k) {
   p.solve_ns(300'000 + static_cast<int64_t>(k));
   p.status(k == 0 ? msg::POSE_REINITIALISED : msg::POSE_OK);
   p.frames_dropped(k / 10);
+  p.flipped(static_cast<uint32_t>(k % 3) << 10);
+  p.flips(k / 7);
   return p;
 }
 msg::JointCommand Command(uint64_t k) {

@@ -69,6 +69,8 @@ TEST(IdlTypes, BodyPoseRoundTrips) {
   p.solve_ns(65000);
   p.status(msg::POSE_REINITIALISED);
   p.frames_dropped(9);
+  p.flipped(1u << 11);
+  p.flips(4);
   EXPECT_TRUE(RoundTrip<msg::BodyPosePubSubType>(p) == p);
 }
 

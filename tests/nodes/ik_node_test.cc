@@ -57,6 +57,44 @@ TEST(IkNode, PosesFromReplayedFramesFollowTheTruth) {
   EXPECT_GT(ik.bad_coordinates(), 100u);
   // strobes and resampling spread a frame over ~10 ms of motion: a few degrees at most
   EXPECT_LT(worst, 5 * kDeg);
+  // the dance stays away from the shoulder's gimbal lock: no flips
+  EXPECT_EQ(pose->flips(), 0u);
+  EXPECT_EQ(ik.stats().flips, 0);
+}
+
+TEST(IkNode, FlipsReachTheBodyPose) {
+  // thresholds that make every step of the dance a "flip" (any change of 0.01 rad while the
+  // markers move less than 1 m): the counts of the estimator reach the message, pose by pose
+  const PerformerModel truth = MakeSyntheticPerformer(KinematicModel::Db());
+  SyntheticTrialOptions o;
+  o.motion = SyntheticMotion::kDance;
+  o.seconds = 1.0;
+  const SyntheticTrial trial = MakeSyntheticTrial(truth, o);
+  ReplayerConfig rc;
+  rc.trial = ::testing::TempDir() + "/ik_node_flip_trial.c3d";
+  rc.model = ::testing::TempDir() + "/ik_node_flip_model.yaml";
+  WriteC3d(trial.markers, rc.trial);
+  SavePerformerModel(truth, rc.model);
+  rc.rate = 50.0;
+  ReplayerCore replayer(rc);
+  IkOptions options;
+  options.flips.angle_jump = 0.01;
+  options.flips.marker_travel = 1.0;
+  IkNodeCore ik(LoadPerformerModel(rc.model), options);
+  auto stream_model = std::make_unique<mimic_msgs::msg::PerformerModel>();
+  replayer.FillModel(0, 0, *stream_model);
+  ik.SetStreamOrder(*stream_model);
+  auto frame = std::make_unique<mimic_msgs::msg::MarkerFrame>();
+  auto pose = std::make_unique<mimic_msgs::msg::BodyPose>();
+  uint64_t counted = 0;
+  for (int64_t k = 0; replayer.Fill(k, 0, *frame); ++k) {
+    ik.Solve(*frame, 0, static_cast<uint64_t>(k), 0, [] { return int64_t{0}; }, *pose);
+    EXPECT_EQ(pose->flipped(), ik.last().flipped);
+    counted += pose->flipped() != 0;
+    EXPECT_EQ(pose->flips(), counted);
+  }
+  EXPECT_GT(counted, 10u);
+  EXPECT_EQ(static_cast<int64_t>(counted), ik.stats().flips);
 }
 
 }  // namespace

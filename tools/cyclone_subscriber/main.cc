@@ -173,9 +173,9 @@ std::string Values(const mimic_msgs_msg_BodyPose& p) {
   Put(s, " num_joints=%" PRIu32, p.num_joints);
   PutDoubles(s, "joint_angles", p.joint_angles, Joints(p.num_joints));
   Put(s, " residual=%.17g,%.17g,%.17g markers_used=%" PRIu32 " iterations=%" PRIu32 " solve_ns=%" PRId64
-         " status=%u frames_dropped=%" PRIu64,
+         " status=%u frames_dropped=%" PRIu64 " flipped=%" PRIu32 " flips=%" PRIu64,
       p.residual_median, p.residual_rms, p.residual_max, p.markers_used, p.iterations, p.solve_ns, p.status,
-      p.frames_dropped);
+      p.frames_dropped, p.flipped, p.flips);
   return s;
 }
 std::string Values(const mimic_msgs_msg_JointCommand& c) {
@@ -268,8 +268,9 @@ std::string Text(const mimic_msgs_msg_MarkerFrame& m) {
 std::string Text(const mimic_msgs_msg_BodyPose& p) {
   std::string s;
   Put(s, "body_pose %" PRIu64 " (frame %" PRIu64 "): status %u, %" PRIu32 " iterations, residual median %.2f mm, "
-         "solve %.3f ms",
-      p.seq, p.source_seq, p.status, p.iterations, p.residual_median * 1e3, static_cast<double>(p.solve_ns) * 1e-6);
+         "solve %.3f ms, %" PRIu64 " flips",
+      p.seq, p.source_seq, p.status, p.iterations, p.residual_median * 1e3, static_cast<double>(p.solve_ns) * 1e-6,
+      p.flips);
   return s;
 }
 std::string Text(const mimic_msgs_msg_PlantState& p) {
