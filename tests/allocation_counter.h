@@ -18,6 +18,7 @@
 
 #include <malloc.h>
 
+#include <Eigen/Core>
 #include <gtest/gtest.h>
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -116,14 +117,16 @@ void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_f
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 #endif
 
-// The self-check: a counter that cannot fail proves nothing.
-TEST(AllocationCounter, SeesMallocAndOperatorNew) {
+// The self-check: a counter that cannot fail proves nothing. It must see Eigen's heap (std::malloc)
+// and operator new alike.
+TEST(AllocationCounter, SeesEigenAndOperatorNew) {
   if (!mimic::alloc_counter::kCountingAllocations) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   mimic::alloc_counter::StartCounting();
-  void* volatile m = std::malloc(64);  // as Eigen's aligned_malloc does
+  Eigen::VectorXd v = Eigen::VectorXd::Random(1000);
   int* volatile p = new int(3);
   const mimic::alloc_counter::Count c = mimic::alloc_counter::StopCounting();
-  std::free(m);
+  volatile double sink = v.sum() + *p;
+  (void)sink;
   delete p;
   EXPECT_GE(c.mallocs, 1);
   EXPECT_GE(c.news, 1);

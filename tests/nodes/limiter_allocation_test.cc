@@ -18,19 +18,6 @@ namespace msg = mimic_msgs::msg;
 
 constexpr int64_t kPeriodNs = 10'438'413;  // 95.8 Hz, the bundled clip's rate
 
-TEST(LimiterAllocationTest, TheCounterSeesEigenAndOperatorNew) {
-  if (!MIMIC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
-  alloc_counter::StartCounting();
-  Eigen::VectorXd v = Eigen::VectorXd::Random(1000);
-  int* volatile p = new int(3);
-  const alloc_counter::Count c = alloc_counter::StopCounting();
-  volatile double sink = v.sum() + *p;
-  (void)sink;
-  delete p;
-  EXPECT_GE(c.mallocs, 1);
-  EXPECT_GE(c.news, 1);
-}
-
 TEST(LimiterAllocationTest, AStepAllocatesNothing) {
   if (!MIMIC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   const KinematicModel db = KinematicModel::Db();

@@ -25,20 +25,6 @@ struct Input {
   Eigen::Matrix3Xd markers;
 };
 
-TEST(IkAllocationTest, TheCounterSeesEigenAndOperatorNew) {
-  if (!alloc_counter::kCountingAllocations) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
-  // guard against a counter that cannot fail
-  alloc_counter::StartCounting();
-  Eigen::VectorXd v = Eigen::VectorXd::Random(1000);
-  int* volatile p = new int(3);
-  const alloc_counter::Count c = alloc_counter::StopCounting();
-  volatile double sink = v.sum() + *p;
-  (void)sink;
-  delete p;
-  EXPECT_GE(c.mallocs, 1);
-  EXPECT_GE(c.news, 1);
-}
-
 TEST(IkAllocationTest, EstimateAllocatesNothingOverAThousandFrames) {
   if (!alloc_counter::kCountingAllocations) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   const KinematicModel model = KinematicModel::Db();
