@@ -337,36 +337,43 @@ class ChainProblem : public ceres::EvaluationCallback {
   // angles held the markers are affine in the axis locations (every exp(theta xi) maps a point p to
   // R p + (I - R) q), so this is linear least squares: one Gauss-Newton step solves it.
   // The weak prior of Solve keeps unexcited directions at their start.
-  void AxesFromAnalyticAngles(double axis_prior_sigma) {
+  void AxesFromAnalyticAngles(double axis_prior_sigma, double robust_loss) {
     std::copy(theta_analytic_.begin(), theta_analytic_.end(), theta_.begin());
     const int na = 2 * n_theta_;
-    SetModelAxes();
-    UpdateReference();
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(na, na);
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(na);
-    double ssr = 0.0;
-    int n = 0;
-    for (const FrameObs& o : frames_) {
-      if (!o.analytic) continue;
-      EvaluateFrame(o, &theta_[o.theta_offset], true);
-      const int rows = 3 * static_cast<int>(o.markers.size());
-      const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Ja(
-          &ja_[3 * o.cache_offset * na], rows, na);
-      const Eigen::Map<const Eigen::VectorXd> r(&res_[3 * o.cache_offset], rows);
-      H.noalias() += Ja.transpose() * Ja;
-      g.noalias() += Ja.transpose() * r;
-      ssr += r.squaredNorm();
-      n += static_cast<int>(o.markers.size());
+    // with a robust loss, iteratively reweighted (Huber weights of the markers' residuals)
+    const int rounds = robust_loss > 0 ? 4 : 1;
+    for (int round = 0; round < rounds; ++round) {
+      SetModelAxes();
+      UpdateReference();
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(na, na);
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(na);
+      double ssr = 0.0;
+      int n = 0;
+      for (const FrameObs& o : frames_) {
+        if (!o.analytic) continue;
+        EvaluateFrame(o, &theta_[o.theta_offset], true);
+        for (size_t m = 0; m < o.markers.size(); ++m) {
+          const int slot = o.cache_offset + static_cast<int>(m);
+          const Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>> Ja(&ja_[3 * slot * na], 3, na);
+          const Eigen::Map<const Eigen::Vector3d> r(&res_[3 * slot]);
+          const double e = r.norm();
+          const double w = robust_loss > 0 && e > robust_loss ? robust_loss / e : 1.0;
+          H.noalias() += w * Ja.transpose() * Ja;
+          g.noalias() += w * Ja.transpose() * r;
+          ssr += r.squaredNorm();
+          ++n;
+        }
+      }
+      if (n == 0) return;
+      const Eigen::Map<const Eigen::VectorXd> a(axis_.data(), na), a0(axis_start_.data(), na);
+      const double rms = std::sqrt(ssr / n);
+      const double w = axis_prior_sigma > 0 ? std::pow(std::max(rms, 1e-5) / axis_prior_sigma, 2) : 1e-12;
+      H.diagonal().array() += w;
+      g += w * (a - a0);
+      const Eigen::VectorXd delta = -H.ldlt().solve(g);
+      if (!delta.allFinite()) break;
+      for (int i = 0; i < na; ++i) axis_[i] += delta[i];
     }
-    if (n == 0) return;
-    const Eigen::Map<const Eigen::VectorXd> a(axis_.data(), na), a0(axis_start_.data(), na);
-    const double rms = std::sqrt(ssr / n);
-    const double w = axis_prior_sigma > 0 ? std::pow(std::max(rms, 1e-5) / axis_prior_sigma, 2) : 1e-12;
-    H.diagonal().array() += w;
-    g += w * (a - a0);
-    const Eigen::VectorXd delta = -H.ldlt().solve(g);
-    if (!delta.allFinite()) return;
-    for (int i = 0; i < na; ++i) axis_[i] += delta[i];
     evaluated_ = false;
   }
 
@@ -993,7 +1000,7 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
         problem.AnalyticAngles();
         bool analytic = true;
         for (int s = 0; s < num_sides; ++s) analytic &= problem.AnalyticFrames(s) >= kMinFramesPerUnknown * unknowns;
-        if (analytic) problem.AxesFromAnalyticAngles(opt.axis_prior_sigma);
+        if (analytic) problem.AxesFromAnalyticAngles(opt.axis_prior_sigma, opt.robust_loss);
         problem.FitAngles(analytic);
         // a joint the trial never moves leaves its axis unobservable
         for (int s = 0; s < num_sides; ++s) {
@@ -1019,11 +1026,6 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
           for (int s = 0; s < num_sides; ++s) ok &= near_noise(s);
           return ok;
         };
-        auto total_rms = [&] {
-          double sum = 0.0;
-          for (int s = 0; s < num_sides; ++s) sum += problem.Rms(s);
-          return sum;
-        };
         std::vector<double> outlier(num_sides);
         for (int s = 0; s < num_sides; ++s) outlier[s] = kFrameOutlierFactor * noise[s] + kFrameOutlierMargin;
         // frames the initialisation left far off the others (an angle on the wrong branch)
@@ -1042,7 +1044,8 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
         }
         if (!all_near_noise()) {
           const ChainProblem::State kept = problem.Save();
-          const double kept_rms = total_rms();
+          // the fits compared by the objective the solver minimised (robust loss and prior included)
+          const double kept_cost = summary.final_cost;
           const ceres::Solver::Summary kept_summary = summary;
           problem.ResetAxes();
           problem.FitAngles(false);
@@ -1053,7 +1056,7 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
             summary = problem.Solve(opt);
             iterations += static_cast<int>(summary.iterations.size());
           }
-          if (total_rms() >= kept_rms) {
+          if (summary.final_cost >= kept_cost) {
             problem.Restore(kept);
             summary = kept_summary;
           }

@@ -24,7 +24,7 @@
 /// of the parent part's rigid fits (noise_rms). Wrong basin: a frame whose RMS exceeds
 /// 4 noise_rms + 3 mm is re-solved from other starts (its neighbours', the analytic, the reference
 /// pose, 0) and the problem solved again; a chain whose RMS still exceeds 3 noise_rms + 2 mm is
-/// refitted from the starting axes with warm-started angles, and the better fit kept. Each chain's
+/// refitted from the starting axes with warm-started angles, and the fit with the lower objective (robust loss and prior included) kept. Each chain's
 /// ChainReport::convergence says which happened: kConverged, kRestarted, or kNotConverged (its
 /// RMS is still far above the noise; a warning says so too).
 ///

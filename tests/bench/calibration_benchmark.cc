@@ -3,7 +3,8 @@
 // BM_CalibrateWholeBody2000Frames/<threads>: a random performer (seed 1: asymmetric, axes off
 // their link origins, markers 3-6 cm off the bone) with a 2,000-frame full-range ROM trial (120 Hz,
 // shoulders to 180 deg flexion and abduction, 0.2 mm noise, 5 % burst occlusion). Target: <= 1 s
-// on one thread.
+// on one thread. Counter cpu_s: the process CPU time of the calibration (all threads), the figure
+// to read on a shared machine.
 //
 // BM_SeedSweep/<noise um>/<seeds>: accuracy over random performers at 120 Hz, a 20 s full-range
 // ROM and a 10 s free motion; prints a line per seed and the worst seed, and reports the worst
@@ -11,6 +12,7 @@
 //   build/tests/bench/calibration_benchmark --benchmark_filter=SeedSweep
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 
 #include <benchmark/benchmark.h>
 
@@ -41,10 +43,15 @@ void BM_CalibrateWholeBody2000Frames(benchmark::State& state) {
   const LabelledMarkers lm = LabelsFromModel(s.truth, s.rom.markers, "LSHO", "RSHO");
   const CalibrationOptions o = WholeStand(s, static_cast<int>(state.range(0)));
   PerformerModel model;
+  double cpu = 0.0;
   for (auto _ : state) {
+    // process CPU time (all threads): on a loaded machine wall time says more about the others
+    const std::clock_t c0 = std::clock();
     model = Calibrate(db, s.zero.markers, lm, s.rom.markers, lm, o);
+    cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     benchmark::DoNotOptimize(model.markers.data());
   }
+  state.counters["cpu_s"] = cpu;
   state.counters["frames"] = s.rom.markers.num_frames();
   double worst = 0.0;
   for (int j = 0; j < db.num_joints(); ++j) {
