@@ -47,8 +47,18 @@ model_for() {
   fi
   for pose in tpose zero; do
     echo "  calibrating $name: mimic-calibrate --markerset cmu --zero $trial --pose $pose --rom $trial --symmetric --robust 15" >&2
-    if "$bin/mimic-calibrate" --markerset cmu --zero "$trial" --pose "$pose" --rom "$trial" --symmetric --robust 15 \
-        --out "$model" >"$cache/$name-calibration.txt" 2>&1; then
+    "$bin/mimic-calibrate" --markerset cmu --zero "$trial" --pose "$pose" --rom "$trial" --symmetric --robust 15 \
+      --out "$model" >"$cache/$name-calibration.txt" 2>&1
+    local rc=$?
+    if [ $rc -eq 4 ]; then
+      # judged implausible (exit 4): the bench still measures the pipeline on it, and says so
+      echo "  $name: mimic-calibrate judged the model implausible ($(grep -m1 -i "implausible\|apart\|off " "$cache/$name-calibration.txt" | cut -c1-120)); measuring with --allow-implausible" >&2
+      "$bin/mimic-calibrate" --markerset cmu --zero "$trial" --pose "$pose" --rom "$trial" --symmetric --robust 15 \
+        --allow-implausible --out "$model" >"$cache/$name-calibration.txt" 2>&1
+      rc=$?
+      [ $rc -eq 4 ] && [ -s "$model" ] && rc=0 && pose="$pose, implausible"
+    fi
+    if [ $rc -eq 0 ]; then
       echo "$pose" >"$cache/$name.pose"
       echo "$model"
       return 0
