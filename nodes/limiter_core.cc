@@ -317,9 +317,7 @@ void LimiterCore::Guard() {
   last_free_ = false;
 }
 
-void LimiterCore::FillTracking(const PoseInfo& info, msg::JointCommand& c) {
-  last_source_seq_ = info.source_seq;
-  last_command_pose_seq_ = info.seq;
+void LimiterCore::FillFromLimiter(msg::JointCommand& c) {
   c.seq(commands_++);
   c.period_ns(SecondsToNs(limiter_.period()));
   c.num_joints(static_cast<uint32_t>(db_.num_joints()));
@@ -327,6 +325,12 @@ void LimiterCore::FillTracking(const PoseInfo& info, msg::JointCommand& c) {
   std::copy(limiter_.velocity().begin(), limiter_.velocity().end(), c.velocity().begin());
   c.saturated(limiter_.saturated_mask());
   c.saturations(limiter_.total_saturations());
+}
+
+void LimiterCore::FillTracking(const PoseInfo& info, msg::JointCommand& c) {
+  last_source_seq_ = info.source_seq;
+  last_command_pose_seq_ = info.seq;
+  FillFromLimiter(c);
   c.source_seq(info.source_seq);
   c.pose_seq(info.seq);
   c.stamps(info.stamps);
@@ -335,13 +339,7 @@ void LimiterCore::FillTracking(const PoseInfo& info, msg::JointCommand& c) {
 }
 
 void LimiterCore::FillHeld(msg::JointCommand& c) {
-  c.seq(commands_++);
-  c.period_ns(SecondsToNs(limiter_.period()));
-  c.num_joints(static_cast<uint32_t>(db_.num_joints()));
-  std::copy(limiter_.position().begin(), limiter_.position().end(), c.position().begin());
-  std::copy(limiter_.velocity().begin(), limiter_.velocity().end(), c.velocity().begin());
-  c.saturated(limiter_.saturated_mask());
-  c.saturations(limiter_.total_saturations());
+  FillFromLimiter(c);
   c.source_seq(last_source_seq_);
   c.pose_seq(last_command_pose_seq_);
   c.stamps(msg::StageStamps());  // no upstream stage: nothing new was captured

@@ -170,6 +170,8 @@ class LimiterCore {
   /// The body's chain: bit j set for each joint between the root and MuJoCo body `body`.
   uint32_t ChainMask(int body) const;
   /// Fills `out` with the limiter's command for the pose `info`.
+  /// The next command's seq, period, joints and saturations from the JointLimiter's last step.
+  void FillFromLimiter(mimic_msgs::msg::JointCommand& out);
   void FillTracking(const PoseInfo& info, mimic_msgs::msg::JointCommand& out);
   void FillHeld(mimic_msgs::msg::JointCommand& out);
   void FillPosture(const double* q, const double* qd, uint8_t status, mimic_msgs::msg::JointCommand& out);
