@@ -18,8 +18,10 @@
 #include <fastdds/dds/core/status/StatusMask.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include "nodes/clock.h"
@@ -36,8 +38,13 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
 
   /// Throws DdsError naming the topic and profile when the writer cannot be created.
   explicit Writer(Participant& participant) : participant_(participant) {
-    writer_ = participant.publisher()->create_datawriter_with_profile(participant.topic<T>(), T::kWriterProfile,
-                                                                      this);
+    eprosima::fastdds::dds::DataWriterQos qos;
+    if (participant.publisher()->get_datawriter_qos_from_profile(T::kWriterProfile, qos) !=
+        eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      throw DdsError(std::string("topic ") + T::kName + ": no writer profile '" + T::kWriterProfile + "'");
+    }
+    if (!participant.shares_memory()) qos.data_sharing().off();  // participant.h: shared_memory
+    writer_ = participant.publisher()->create_datawriter(participant.topic<T>(), qos, this);
     if (!writer_) {
       throw DdsError(std::string("topic ") + T::kName + ": cannot create a writer with profile '" +
                      T::kWriterProfile + "'");
@@ -104,8 +111,13 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
 
   /// Throws DdsError naming the topic and profile when the reader cannot be created.
   Reader(Participant& participant, Handler handler) : participant_(participant), handler_(std::move(handler)) {
-    reader_ = participant.subscriber()->create_datareader_with_profile(participant.topic<T>(), T::kReaderProfile,
-                                                                       this);
+    eprosima::fastdds::dds::DataReaderQos qos;
+    if (participant.subscriber()->get_datareader_qos_from_profile(T::kReaderProfile, qos) !=
+        eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      throw DdsError(std::string("topic ") + T::kName + ": no reader profile '" + T::kReaderProfile + "'");
+    }
+    if (!participant.shares_memory()) qos.data_sharing().off();  // participant.h: shared_memory
+    reader_ = participant.subscriber()->create_datareader(participant.topic<T>(), qos, this);
     if (!reader_) {
       throw DdsError(std::string("topic ") + T::kName + ": cannot create a reader with profile '" +
                      T::kReaderProfile + "'");

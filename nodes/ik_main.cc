@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
 
     auto pose = std::make_unique<msg::BodyPose>();
     mn::StatusReporter status("mimic-ik", status_period, "capture->ik done");
-    uint64_t seq = 0, last_source = 0;
+    uint64_t seq = 0, last_source = 0, first_source = 0;
     bool have_source = false;
     uint64_t lost = 0;
     while (!mn::StopRequested()) {
@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
         // frames skipped between this one and the last solved (dropped here or lost on the way)
         if (have_source && f->seq() > last_source + 1) lost += f->seq() - last_source - 1;
         if (have_source && f->seq() < last_source) std::printf("mimic-ik: the marker stream restarted\n");
+        if (!have_source) first_source = f->seq();
         have_source = true;
         last_source = f->seq();
         core.Solve(*f, now, seq++, lost, mn::MonotonicNs, *pose);
@@ -108,9 +109,10 @@ int main(int argc, char** argv) {
       status.MaybePrint(mn::MonotonicNs(), extra);
     }
     const mimic::IkStats& s = core.stats();
-    std::printf("mimic-ik: %llu poses, %llu frames dropped, %lld re-initialised, %lld flips (%lld at a "
-                "re-initialisation)\n",
+    std::printf("mimic-ik: %llu poses, %llu frames dropped, first frame %llu, last frame %llu, %lld re-initialised, "
+                "%lld flips (%lld at a re-initialisation)\n",
                 static_cast<unsigned long long>(seq), static_cast<unsigned long long>(lost),
+                static_cast<unsigned long long>(first_source), static_cast<unsigned long long>(last_source),
                 static_cast<long long>(s.reinitialised), static_cast<long long>(s.flips),
                 static_cast<long long>(s.flips_reinitialised));
     return 0;

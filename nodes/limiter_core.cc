@@ -107,6 +107,7 @@ bool LimiterCore::HandlePose(const msg::BodyPose& pose, int64_t now_ns, msg::Joi
     ++restarts_;
     restarted = true;
   }
+  if (!have_pose_seq_) first_pose_seq_ = pose.seq();
   have_pose_seq_ = true;
   last_pose_seq_ = pose.seq();
   if (pose.num_joints() != static_cast<uint32_t>(db_.num_joints()) || pose.status() == msg::POSE_FAILED) {
@@ -368,7 +369,9 @@ void LimiterCore::FillPosture(const double* q, const double* qd, uint8_t status,
 
 std::string LimiterCore::Summary(const std::string& name) const {
   std::string s = name + ": " + std::to_string(commands_) + " commands (" + std::to_string(held_) + " held), " +
-                  std::to_string(gaps_) + " poses dropped, " + std::to_string(rejected_) + " rejected, " +
+                  std::to_string(gaps_) + " poses dropped, first pose " + std::to_string(first_pose_seq_) + ", last pose " +
+                  std::to_string(last_pose_seq_) + ", " +
+                  std::to_string(rejected_) + " rejected, " +
                   std::to_string(out_of_order_) + " out of order, " + std::to_string(limiter_.total_saturations()) +
                   " saturations";
   if (checker_) {
@@ -377,7 +380,8 @@ std::string LimiterCore::Summary(const std::string& name) const {
   }
   if (planner_) {
     s += ", " + std::to_string(transitions_) + " transitions (" + std::to_string(transition_commands_) +
-         " commands, " + std::to_string(transition_failures_) + " failed plans, " + std::to_string(jumps_in_place_) +
+         " commands, " + std::to_string(poses_during_transitions_) + " poses during them, " +
+         std::to_string(transition_failures_) + " failed plans, " + std::to_string(jumps_in_place_) +
          " joint jumps with the posture in place)";
   }
   std::string per_joint;

@@ -185,6 +185,7 @@ class LimiterCore {
   std::vector<PoseInfo> infos_;
   uint64_t taken_ = 0;
   uint64_t last_pose_seq_ = 0, last_source_seq_ = 0, last_command_pose_seq_ = 0;
+  uint64_t first_pose_seq_ = 0;  ///< the first pose's seq (the poses before it never arrived)
   bool have_pose_seq_ = false;
   int64_t last_sample_ns_ = 0;
   bool have_sample_ = false;

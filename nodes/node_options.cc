@@ -14,7 +14,11 @@ void AddNodeFlags(Flags& flags, NodeOptions& options, const std::string& node) {
   }
   flags.Int("domain", &options.dds.domain, "DDS domain id; nodes talk only within one domain", 0, 232);
   flags.String("transport", &options.dds.transport,
-               "shm: one host (shared memory); udp: across hosts (UDPv4)", {"shm", "udp"});
+               "shm: one host (loopback UDP, or shared memory with --shared-memory); udp: across hosts (UDPv4)", {"shm", "udp"});
+  flags.Bool("shared-memory", &options.dds.shared_memory,
+             "with --transport shm, exchange samples through shared memory with the nodes that also do (lowest "
+             "latency); false: over loopback UDP, mapping no memory another process writes, so a node killed in "
+             "mid-write cannot abort this one");
   flags.String("qos", &options.dds.qos_file, "QoS profiles file (unset: $MIMIC_QOS_FILE, else nodes/qos/mimic_qos.xml)");
   flags.Double("status-period", &options.status_period, "seconds between status lines, 0 for none", 0.0, 3600.0);
   flags.Double("duration", &options.duration, "stop after this many seconds, 0 to run until SIGINT/SIGTERM", 0.0,

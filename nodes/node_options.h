@@ -1,7 +1,8 @@
 #pragma once
 /// The flags every node shares, declared in one place:
 ///   --domain N          DDS domain id (0-232; default 0; $MIMIC_DDS_DOMAIN if set)
-///   --transport shm|udp one host (shared memory) or across hosts (UDPv4)
+///   --transport shm|udp one host or across hosts (UDPv4)
+///   --shared-memory B   with shm: through shared memory (true) or loopback UDP (false, default)
 ///   --qos FILE          QoS profiles (default $MIMIC_QOS_FILE or nodes/qos/mimic_qos.xml)
 ///   --status-period S   seconds between status lines (0: none)
 ///   --duration S        stop by itself after S seconds (0: run until SIGINT/SIGTERM)

@@ -35,8 +35,8 @@ std::string LoadQosProfiles(const std::string& path) {
   return file;
 }
 
-std::string ParticipantProfile(const std::string& transport) {
-  if (transport == "shm") return "mimic.shm";
+std::string ParticipantProfile(const std::string& transport, bool shared_memory) {
+  if (transport == "shm") return shared_memory ? "mimic.shm" : "mimic.loopback";
   if (transport == "udp") return "mimic.udp";
   throw DdsError("transport '" + transport + "': expected shm or udp");
 }
@@ -62,7 +62,7 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
   ros2_names_ = options.naming == TopicNaming::kRos2 ||
                 (options.naming == TopicNaming::kFromEnvironment && Ros2NamesFromEnvironment());
   const std::string file = LoadQosProfiles(options.qos_file);
-  const std::string profile = ParticipantProfile(options.transport);
+  const std::string profile = ParticipantProfile(options.transport, options.shared_memory);
   if (options.domain < 0 || options.domain > 232) {
     throw DdsError("domain " + std::to_string(options.domain) + ": expected 0-232");
   }

@@ -28,9 +28,10 @@ std::string DefaultQosFile();
 /// naming the file when it is missing or Fast DDS rejects it.
 std::string LoadQosProfiles(const std::string& path = "");
 
-/// The participant profile of a transport: "shm" -> "mimic.shm" (one host), "udp" -> "mimic.udp"
-/// (across hosts). Throws DdsError for another name.
-std::string ParticipantProfile(const std::string& transport);
+/// The participant profile of a transport: "shm" (one host) -> "mimic.loopback", or "mimic.shm"
+/// with `shared_memory` (see ParticipantOptions); "udp" -> "mimic.udp" (across hosts). Throws
+/// DdsError for another name.
+std::string ParticipantProfile(const std::string& transport, bool shared_memory = false);
 
 /// How the topics of topics.h are named on the wire.
 enum class TopicNaming {
@@ -50,11 +51,19 @@ std::string DdsTopicName(const std::string& name, bool ros2_names);
 std::string DdsTypeName(const std::string& type, bool ros2_names);
 
 struct ParticipantOptions {
-  std::string transport = "shm";  ///< "shm" or "udp" (ParticipantProfile)
+  std::string transport = "shm";  ///< "shm" (one host) or "udp" (ParticipantProfile)
   int domain = 0;                 ///< DDS domain id, 0-232; processes talk only within one domain
   std::string qos_file;           ///< QoS profiles file; empty: LoadQosProfiles' default
   std::string name = "mimic";     ///< participant name (shown by DDS tools)
   TopicNaming naming = TopicNaming::kFromEnvironment;  ///< topic and type names on the wire
+  /// With transport "shm" (one host): true, samples go through shared memory (Fast DDS's
+  /// shared-memory transport and data-sharing) to the nodes that also share it; false (the
+  /// default), over loopback UDP, and the process maps no memory another process writes. Fast DDS
+  /// 2.9 aborts a process whose peer was killed while holding a lock in a shared segment (its
+  /// listener thread throws "Interprocess mutex timeout"), so a crashed ik could take the limiter
+  /// or the plant with it; loopback UDP costs about 0.13 ms from capture to the plant
+  /// (tests/bench/pipeline_latency.sh with and without --shared-memory).
+  bool shared_memory = false;
 };
 
 class Participant {
@@ -71,6 +80,9 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   const ParticipantOptions& options() const { return options_; }
+  /// Whether samples may go through shared memory (transport "shm" and options().shared_memory);
+  /// when not, every endpoint turns data-sharing off (endpoint.h).
+  bool shares_memory() const { return options_.transport == "shm" && options_.shared_memory; }
   /// Whether the topics carry ROS 2 names (options().naming resolved).
   bool ros2_names() const { return ros2_names_; }
 

@@ -63,9 +63,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s: the DDS threads run at normal priority (%s)\n", name.c_str(), rt.c_str());
     }
     PlantNode node(db, config);
-    std::printf("%s: domain %d, transport %s, PD 420 Hz, %d substeps, self-collisions %s, state every %d ticks, "
+    std::printf("%s: domain %d, transport %s%s, PD 420 Hz, %d substeps, self-collisions %s, state every %d ticks, "
                 "CPU wake-up latency %s\n",
-                name.c_str(), config.node.dds.domain, config.node.dds.transport.c_str(), config.plant.pd.substeps,
+                name.c_str(), config.node.dds.domain, config.node.dds.transport.c_str(),
+                config.node.dds.transport != "shm" ? "" : config.node.dds.shared_memory ? " (shared memory)" : " (loopback UDP)",
+                config.plant.pd.substeps,
                 config.plant.pd.self_collisions ? "on" : "off", config.state_every,
                 cpu_latency.active() ? (std::to_string(cpu_latency_us) + " us requested").c_str() : "not requested");
     std::fflush(stdout);

@@ -4,11 +4,17 @@
   See nodes/README.md for the topic table.
 
   Participants (a node's transport flag picks one, see nodes/README.md):
-    mimic.shm  one host: shared-memory transport only (discovery and data).
-    mimic.udp  across hosts: UDPv4 only.
-  Every stream endpoint asks for data-sharing AUTOMATIC: between a writer and a reader on the same
-  host, samples go through the data-sharing pool in shared memory whatever the participant's
-  transport; across hosts the transport carries them.
+    mimic.loopback  one host (the default): UDP on the loopback interface only. A node maps no
+                    memory another process writes, so a peer killed in the middle of a write (its
+                    lock on a shared-memory port or data-sharing segment never released) cannot
+                    abort it.
+    mimic.shm       one host with --shared-memory: shared memory between the nodes that use it
+                    (discovery and data), and loopback UDP to the others.
+    mimic.udp       across hosts: UDPv4 on every interface.
+  Stream endpoints ask for data-sharing AUTOMATIC: between a writer and a reader of two mimic.shm
+  participants, samples go through the data-sharing pool in shared memory. An isolated or UDP
+  participant turns data-sharing off on every endpoint (nodes/endpoint.h), so the transport
+  carries its samples.
 
   Silence detection: stream writers offer, and readers request, a 100 ms deadline (a reader's
   on_requested_deadline_missed fires when its upstream stops) and AUTOMATIC liveliness with a 1 s
@@ -31,6 +37,11 @@
         <transport_id>mimic_udp_transport</transport_id>
         <type>UDPv4</type>
       </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>mimic_loopback_transport</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+      </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="mimic.shm">
@@ -40,6 +51,24 @@
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
           <transport_id>mimic_shm_transport</transport_id>
+          <transport_id>mimic_loopback_transport</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>3</sec><nanosec>0</nanosec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="mimic.loopback">
+      <domainId>0</domainId>
+      <rtps>
+        <name>mimic</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>mimic_loopback_transport</transport_id>
         </userTransports>
         <builtin>
           <discovery_config>

@@ -1,4 +1,4 @@
-// The whole pipeline as real processes over DDS (shared memory on loopback): mimic-plant,
+// The whole pipeline as real processes over DDS (loopback, one host): mimic-plant,
 // mimic-limiter, mimic-ik and mimic-replayer on the bundled synthetic clip for 10 s, watched by a
 // DDS subscriber of this test.
 #include <signal.h>
@@ -34,7 +34,6 @@ namespace {
 
 constexpr int kDomain = 121;
 constexpr double kReplaySeconds = 10.0;
-constexpr double kReachedFraction = 0.99;           // frames that must reach the plant
 constexpr double kTrackingRmsLimit = 2.0 * M_PI / 180.0;  // after the first second
 constexpr double kLimitTolerance = 1e-9;            // rad
 
@@ -89,6 +88,77 @@ std::string Read(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// The last line of `log` that starts with `prefix` (a node's summary is its last line); the test
+// fails when there is none.
+std::string LastLine(const std::string& log, const std::string& prefix) {
+  std::istringstream in(log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (line.rfind(prefix, 0) == 0) last = line;
+  }
+  if (last.empty()) ADD_FAILURE() << "no line starting '" << prefix << "' in:\n" << log;
+  return last;
+}
+
+// The number before `what` in `line` ("12 poses dropped": Count(line, "poses dropped") is 12).
+uint64_t Count(const std::string& line, const std::string& what) {
+  std::smatch m;
+  if (!std::regex_search(line, m, std::regex("([0-9]+) " + what))) {
+    ADD_FAILURE() << "no '<number> " << what << "' in: " << line;
+    return 0;
+  }
+  return std::stoull(m[1].str());
+}
+
+// Frames that did not reach the plant, as the nodes counted them (their summary lines). `certain`
+// are frames that cannot have reached it: dropped or lost before the ik solved them (or before its
+// first), poses lost on the way to the limiter or overwritten in its newest-pose slot, poses it
+// rejected or found out of order, and the poses a planned transition consumed (the pose that
+// starts it and those during it: the plant plays the transition, not them); commands the plant
+// rejected. `possible` may have been frames or not: commands lost on the way to the plant (held and
+// transition commands carry no frame), poses whose transition could not be planned.
+struct Drops {
+  uint64_t certain = 0, possible = 0;
+  std::string detail;
+};
+// The number after `what` in `line` ("first pose 3": After(line, "first pose") is 3).
+uint64_t After(const std::string& line, const std::string& what) {
+  std::smatch m;
+  if (!std::regex_search(line, m, std::regex(what + " ([0-9]+)"))) {
+    ADD_FAILURE() << "no '" << what << " <number>' in: " << line;
+    return 0;
+  }
+  return std::stoull(m[1].str());
+}
+
+// `published`: the samples the first node of the chain was given (markers for the ik, or poses
+// for the limiter when there is no ik). Each node's head and tail count too: the samples before
+// its first (published before its reader had matched) and after its last (not taken before it
+// stopped).
+Drops CountedDrops(uint64_t published, const std::string& ik_log, const std::string& limiter_log,
+                   const std::string& plant_log) {
+  Drops d;
+  uint64_t poses = published;  // what the limiter was given
+  if (!ik_log.empty()) {
+    const std::string ik = LastLine(ik_log, "mimic-ik: ");
+    const uint64_t last = After(ik, "last frame");
+    d.certain += After(ik, "first frame") + Count(ik, "frames dropped") + (published > last ? published - 1 - last : 0);
+    poses = Count(ik, "poses,");
+    d.detail += ik + "\n";
+  }
+  const std::string lim = LastLine(limiter_log, "mimic-limiter: ");
+  const uint64_t last_pose = After(lim, "last pose");
+  d.certain += After(lim, "first pose") + (poses > last_pose ? poses - 1 - last_pose : 0);
+  d.certain += Count(lim, "poses dropped") + Count(lim, "rejected") + Count(lim, "out of order") +
+               Count(lim, "transitions \\(") + Count(lim, "poses during them");
+  d.possible += Count(lim, "failed plans");
+  const std::string plant = LastLine(plant_log, "mimic-plant: ");
+  d.certain += Count(plant, "rejected\\)");
+  d.possible += Count(plant, "lost");
+  d.detail += lim.substr(0, 300) + "\n" + plant;
+  return d;
 }
 
 // Stops the nodes on SIGINT, as a user's Ctrl-C does; one that does not stop within 10 s is killed
@@ -182,8 +252,8 @@ TEST(Pipeline, FourProcessesOnTheBundledClip) {
   // frames the replayer published, from its last line
   std::smatch m;
   const std::string rlog = Read(replayer.log);
-  ASSERT_TRUE(std::regex_search(rlog, m, std::regex("published ([0-9]+) frames"))) << rlog;
-  const uint64_t published = std::stoull(m[1]);
+  ASSERT_TRUE(std::regex_search(rlog, m, std::regex("published ([0-9]+) frames, ([0-9]+) refused"))) << rlog;
+  const uint64_t published = std::stoull(m[1]) + std::stoull(m[2]);
   EXPECT_GE(published, static_cast<uint64_t>(0.9 * kReplaySeconds * 4600.0 / 48.0));
 
   std::lock_guard<std::mutex> lock(mutex);
@@ -204,9 +274,14 @@ TEST(Pipeline, FourProcessesOnTheBundledClip) {
   for (uint64_t k = 0, shown = 0; k < published && shown < 20; ++k) {
     if (!reached.count(k)) missing += (shown++ ? ", " : "") + std::to_string(k);
   }
-  EXPECT_GE(reached.size(), kReachedFraction * published)
-      << records.size() << " records; first frames missing: " << missing << "; limiter log:\n" << Read(nodes[1].log);
-  EXPECT_GE(complete.size(), kReachedFraction * published) << "records with all stamps in order";
+  // every frame either reached the plant or was counted by the node that lost it
+  const uint64_t not_reached = published - std::min<uint64_t>(published, reached.size());
+  const Drops drops = CountedDrops(published, Read(nodes[2].log), Read(nodes[1].log), Read(nodes[0].log));
+  EXPECT_GE(not_reached, drops.certain) << "frames counted as dropped reached the plant:\n" << drops.detail;
+  EXPECT_LE(not_reached, drops.certain + drops.possible)
+      << "frames neither reached the plant nor were counted; first missing: " << missing << "\n" << drops.detail;
+  EXPECT_GE(reached.size(), published / 2) << "most frames reach the plant";
+  EXPECT_EQ(complete.size(), reached.size()) << "records with all stamps in order";
 
   // no command outside DB's limits
   EXPECT_GT(commands, published / 2);
@@ -406,16 +481,21 @@ TEST(Pipeline, PlaysAConcatenatedJointFileToThePlant) {
   const auto frames = static_cast<uint64_t>(clip.num_frames());
   size_t file_frames_reached = 0;
   for (uint64_t k : reached) file_frames_reached += k >= lead && k < lead + frames;
-  // a pose the limiter's newest-sample slot overwrote on a loaded host is counted by the limiter
-  // ("N poses dropped" in its summary): those frames are accounted for, not lost
-  uint64_t limiter_dropped = 0;
-  {
-    const std::string log = Read(nodes[1].log);
-    std::smatch m;
-    if (std::regex_search(log, m, std::regex("([0-9]+) poses dropped"))) limiter_dropped = std::stoull(m[1].str());
-  }
-  EXPECT_GE(static_cast<double>(file_frames_reached + limiter_dropped), kReachedFraction * static_cast<double>(frames))
-      << "of " << frames << " (" << limiter_dropped << " counted as dropped by the limiter)";
+  // every pose either reached the plant or was counted by the node that lost it; the start-up
+  // transition consumed lead-in poses only, so a file frame can be missing only as a counted drop
+  std::smatch m;
+  const std::string rlog = LastLine(Read(replayer.log), "mimic-replayer: published");
+  ASSERT_TRUE(std::regex_search(rlog, m, std::regex("published ([0-9]+) poses, ([0-9]+) refused"))) << rlog;
+  const uint64_t published = std::stoull(m[1].str()) + std::stoull(m[2].str());
+  const uint64_t not_reached = published - std::min<uint64_t>(published, reached.size());
+  const Drops drops = CountedDrops(published, "", Read(nodes[1].log), Read(nodes[0].log));
+  EXPECT_GE(not_reached, drops.certain) << "poses counted as dropped reached the plant:\n" << drops.detail;
+  EXPECT_LE(not_reached, drops.certain + drops.possible) << "poses neither reached nor counted:\n" << drops.detail;
+  const std::string lim = LastLine(Read(nodes[1].log), "mimic-limiter: ");
+  const uint64_t counted_outside_transitions = Count(lim, "poses dropped") + Count(lim, "rejected") +
+                                               Count(lim, "out of order") + drops.possible;
+  EXPECT_LE(frames - file_frames_reached, counted_outside_transitions)
+      << "of " << frames << " file frames (after a " << lead << "-pose lead-in)\n" << drops.detail;
   // DB followed the file: the plant posture against the frame it was applying
   ASSERT_GT(tracking.size(), 420u * 4);
   double sum = 0.0;

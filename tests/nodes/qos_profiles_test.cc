@@ -11,6 +11,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
+#include "nodes/endpoint.h"
 #include "nodes/participant.h"
 #include "nodes/topics.h"
 
@@ -39,22 +40,61 @@ dds::DataReaderQos ReaderQos(Participant& p, const char* profile) {
   return qos;
 }
 
-TEST(QosProfiles, ParticipantsUseSharedMemoryOrUdpOnly) {
+TEST(QosProfiles, ParticipantsUseLoopbackSharedMemoryOrUdpOnly) {
   LoadQosProfiles();
   auto* factory = dds::DomainParticipantFactory::get_instance();
-  dds::DomainParticipantQos shm, udp;
-  ASSERT_EQ(factory->get_participant_qos_from_profile(ParticipantProfile("shm"), shm), ReturnCode_t::RETCODE_OK);
-  ASSERT_EQ(factory->get_participant_qos_from_profile(ParticipantProfile("udp"), udp), ReturnCode_t::RETCODE_OK);
-  EXPECT_FALSE(shm.transport().use_builtin_transports);
-  ASSERT_EQ(shm.transport().user_transports.size(), 1u);
-  EXPECT_NE(dynamic_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(
-                shm.transport().user_transports[0].get()),
-            nullptr);
-  EXPECT_FALSE(udp.transport().use_builtin_transports);
+  using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+  auto profile = [&](const std::string& name) {
+    dds::DomainParticipantQos qos;
+    EXPECT_EQ(factory->get_participant_qos_from_profile(name, qos), ReturnCode_t::RETCODE_OK) << name;
+    EXPECT_FALSE(qos.transport().use_builtin_transports) << name;
+    return qos;
+  };
+  auto loopback_only = [](const std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface>& t) {
+    const auto* udp = dynamic_cast<const UDPv4TransportDescriptor*>(t.get());
+    return udp && udp->interfaceWhiteList.size() == 1 && udp->interfaceWhiteList[0] == "127.0.0.1";
+  };
+  // one host, the default: loopback UDP only (no shared segment another process writes)
+  EXPECT_EQ(ParticipantProfile("shm"), "mimic.loopback");
+  const dds::DomainParticipantQos loopback = profile(ParticipantProfile("shm", false));
+  ASSERT_EQ(loopback.transport().user_transports.size(), 1u);
+  EXPECT_TRUE(loopback_only(loopback.transport().user_transports[0]));
+  // one host with shared memory: shared memory, and loopback UDP to the nodes without it
+  const dds::DomainParticipantQos shm = profile(ParticipantProfile("shm", true));
+  ASSERT_EQ(shm.transport().user_transports.size(), 2u);
+  EXPECT_NE(dynamic_cast<SharedMemTransportDescriptor*>(shm.transport().user_transports[0].get()), nullptr);
+  EXPECT_TRUE(loopback_only(shm.transport().user_transports[1]));
+  // across hosts: UDP on every interface, whatever shared_memory says
+  EXPECT_EQ(ParticipantProfile("udp", true), ParticipantProfile("udp", false));
+  const dds::DomainParticipantQos udp = profile(ParticipantProfile("udp"));
   ASSERT_EQ(udp.transport().user_transports.size(), 1u);
-  EXPECT_NE(dynamic_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(udp.transport().user_transports[0].get()),
-            nullptr);
+  const auto* any = dynamic_cast<UDPv4TransportDescriptor*>(udp.transport().user_transports[0].get());
+  ASSERT_NE(any, nullptr);
+  EXPECT_TRUE(any->interfaceWhiteList.empty());
   EXPECT_THROW(ParticipantProfile("tcp"), DdsError);
+}
+
+TEST(QosProfiles, EndpointsUseDataSharingOnlyWithSharedMemory) {
+  for (const bool shared : {false, true}) {
+    ParticipantOptions o;
+    o.domain = 231;
+    o.shared_memory = shared;
+    o.name = "qos-profiles-test";
+    Participant p(o);
+    EXPECT_EQ(p.shares_memory(), shared);
+    Writer<PlantStateTopic> writer(p);
+    Reader<PlantStateTopic> reader(p, [](const PlantStateTopic::Msg&, int64_t) {});
+    const auto kind = shared ? dds::DataSharingKind::AUTO : dds::DataSharingKind::OFF;
+    EXPECT_EQ(writer.get()->get_qos().data_sharing().kind(), kind) << "shared memory " << shared;
+    EXPECT_EQ(reader.get()->get_qos().data_sharing().kind(), kind) << "shared memory " << shared;
+  }
+  ParticipantOptions udp;
+  udp.domain = 231;
+  udp.transport = "udp";
+  udp.shared_memory = true;  // ignored across hosts
+  Participant p(udp);
+  EXPECT_FALSE(p.shares_memory());
 }
 
 TEST(QosProfiles, StreamsAreBestEffortKeepLastOneWithDeadlineAndLiveliness) {
