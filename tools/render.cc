@@ -1,16 +1,27 @@
 // mimic-render: DB's motion as a video. DB (MuJoCo 2.2) at the converted joint angles of a trial,
 // with the measured and the predicted markers, or a recording's robot beside its performer,
-// rendered offscreen (OSMesa) and encoded to H.264 MP4 by ffmpeg.
+// rendered offscreen (EGL or OSMesa, loaded at run time) and encoded to H.264 MP4 by ffmpeg.
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
 #include <GL/osmesa.h>
+#include <GL/glext.h>
+#include <dlfcn.h>
+#include <fcntl.h>
 #include <mujoco/mujoco.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <initializer_list>
+#include <memory>
+#include <mutex>
+#include <thread>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -38,8 +49,8 @@ constexpr const char* kUsage = R"(usage: mimic-render --model MODEL.yaml --trial
                     --out VIDEO.mp4 [options]
        mimic-render --recording RUN.mrec --out VIDEO.mp4 [options]
 
-Renders DB (sim/db/db.urdf in MuJoCo 2.2, offscreen through OSMesa) and writes an H.264 MP4 through
-ffmpeg, atomically (a temporary file beside VIDEO.mp4, renamed when complete; nothing is left on
+Renders DB (sim/db/db.urdf in MuJoCo 2.2, offscreen through EGL or OSMesa) and writes an H.264 MP4
+through ffmpeg, atomically (a temporary file beside VIDEO.mp4, renamed when complete; nothing is left on
 failure).
 
 With --joints: DB at the joint angles of a joint trajectory CSV (mimic-convert's output for the
@@ -74,10 +85,16 @@ difference is the robot's tracking error and delay.
   --shadows          the key light casts shadows (a second pass: slower)
   --samples N        multisampling, N samples per pixel (default 0: none; 4 smooths the edges
                      at about twice the render time)
+  --backend B        the offscreen GL: auto (default: EGL when MuJoCo renders in its context, a
+                     GPU's or Mesa's software device, tried in a child process; else OSMesa),
+                     egl or osmesa (Mesa's off-screen library, libosmesa6)
+  --preset P         x264's speed preset (default ultrafast; veryfast and slower presets make
+                     smaller files at more CPU per frame)
   -h, --help         this text
 
-Prints the frames written, the render rate (scene, GL and pixel read-back per frame) and the
-overall rate including encoding. Exit status: 0 the video was written; 1 bad input, no offscreen
+Prints the GL used, the frames written, the render rate with the time of each step per frame
+(scene, GL draw, rasterisation, pixel read-back), the overall rate including encoding, and the CPU
+time per frame of the render and of ffmpeg. Exit status: 0 the video was written; 1 bad input, no offscreen
 GL or no ffmpeg; 2 bad usage.
 )";
 
@@ -93,9 +110,11 @@ void OnSignal(int) { g_stop = 1; }
 // MuJoCo reports a GL failure through mju_error, which must not return: say what was tried, leave.
 std::string g_partial_path;  // the encoder's temporary file while one is open
 pid_t g_ffmpeg_pid = -1;
+std::string g_gl_backend = "none yet";  // the render's offscreen GL
+std::string g_gl_tried;                 // "EGL: why" of a backend that failed before it
 void OnMujocoError(const char* msg) {
-  std::fprintf(stderr, "mimic-render: MuJoCo: %s (offscreen GL backend tried: OSMesa, libOSMesa from "
-                       "libosmesa6-dev)\n", msg);
+  std::fprintf(stderr, "mimic-render: MuJoCo: %s (offscreen GL: %s%s%s)\n", msg, g_gl_backend.c_str(),
+               g_gl_tried.empty() ? "" : "; tried first: ", g_gl_tried.c_str());
   if (g_ffmpeg_pid > 0) ::kill(g_ffmpeg_pid, SIGKILL);
   if (!g_partial_path.empty()) ::unlink(g_partial_path.c_str());
   std::_Exit(1);
@@ -104,30 +123,308 @@ void OnMujocoError(const char* msg) {
 // ---------------------------------------------------------------------------------------------
 // offscreen GL
 
-/// An OSMesa context made current, with a default framebuffer of width x height; MuJoCo renders
-/// into its own offscreen framebuffer object inside it.
-class OsMesaContext {
+/// No offscreen GL context from a backend; the message says what failed and how to fix it.
+class GlUnavailable : public std::runtime_error {
  public:
-  OsMesaContext(int width, int height) : buffer_(static_cast<size_t>(width) * height * 4) {
-    ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
-    if (!ctx_) {
-      throw RenderError("no offscreen GL: OSMesa (OSMesaCreateContextExt) could not create a context; "
-                        "install Mesa's off-screen library (apt-get install libosmesa6)");
+  using std::runtime_error::runtime_error;
+};
+
+/// An OpenGL context current on this thread, without a window, made through a GL library loaded
+/// at run time: a missing library is a message, not a loader failure, and the process holds one GL
+/// library only (MuJoCo's GL loader takes its functions from the GL library it finds loaded).
+class GlContext {
+ public:
+  virtual ~GlContext() {
+    if (lib_) ::dlclose(lib_);
+  }
+  /// "EGL" or "OSMesa".
+  virtual const char* backend() const = 0;
+  /// A GL function of the context (glReadPixels, ...); nullptr when there is none.
+  virtual void* Proc(const char* name) const = 0;
+
+ protected:
+  /// Loads the first of `names` that loads; throws GlUnavailable naming `backend` and `install`.
+  void Load(const char* backend, std::initializer_list<const char*> names, const std::string& install) {
+    std::string errors;
+    for (const char* so : names) {
+      lib_ = ::dlopen(so, RTLD_NOW | RTLD_LOCAL);
+      if (lib_) return;
+      const char* e = ::dlerror();
+      errors += std::string(errors.empty() ? "" : "; ") + (e ? e : so);
     }
-    if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width, height)) {
-      OSMesaDestroyContext(ctx_);
-      throw RenderError("no offscreen GL: OSMesa (OSMesaMakeCurrent) could not make its context current at " +
-                        std::to_string(width) + "x" + std::to_string(height));
+    throw GlUnavailable(std::string(backend) + ": " + *names.begin() + " cannot be loaded (" + errors + "): " + install);
+  }
+  /// A function of the loaded library; throws GlUnavailable when absent.
+  template <typename F>
+  F Symbol(const char* backend, const char* name) const {
+    void* f = ::dlsym(lib_, name);
+    if (!f) throw GlUnavailable(std::string(backend) + ": the library has no " + name);
+    return reinterpret_cast<F>(f);
+  }
+  void* lib_ = nullptr;
+};
+
+/// Mesa's off-screen library (libOSMesa, gallium llvmpipe: software, LP_NUM_THREADS rasteriser
+/// threads, one per CPU by default), rendering into memory.
+class OsMesaGl : public GlContext {
+ public:
+  OsMesaGl(int width, int height) : buffer_(static_cast<size_t>(width) * height * 4) {
+    Load("OSMesa", {"libOSMesa.so.8", "libOSMesa.so.6", "libOSMesa.so"},
+         "install Mesa's off-screen library (apt-get install libosmesa6)");
+    auto create = Symbol<OSMesaContext (*)(GLenum, GLint, GLint, GLint, OSMesaContext)>("OSMesa", "OSMesaCreateContextExt");
+    auto make_current = Symbol<GLboolean (*)(OSMesaContext, void*, GLenum, GLsizei, GLsizei)>("OSMesa", "OSMesaMakeCurrent");
+    destroy_ = Symbol<void (*)(OSMesaContext)>("OSMesa", "OSMesaDestroyContext");
+    proc_ = Symbol<OSMESAproc (*)(const char*)>("OSMesa", "OSMesaGetProcAddress");
+    ctx_ = create(OSMESA_RGBA, 24, 8, 0, nullptr);
+    if (!ctx_) throw GlUnavailable("OSMesa: OSMesaCreateContextExt could not create a context");
+    if (!make_current(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width, height)) {
+      destroy_(ctx_);
+      ctx_ = nullptr;
+      throw GlUnavailable("OSMesa: OSMesaMakeCurrent could not make its context current at " + std::to_string(width) + "x" +
+                          std::to_string(height));
     }
   }
-  ~OsMesaContext() { OSMesaDestroyContext(ctx_); }
-  OsMesaContext(const OsMesaContext&) = delete;
-  OsMesaContext& operator=(const OsMesaContext&) = delete;
+  ~OsMesaGl() override {
+    if (ctx_) destroy_(ctx_);
+  }
+  const char* backend() const override { return "OSMesa"; }
+  void* Proc(const char* name) const override { return reinterpret_cast<void*>(proc_(name)); }
 
  private:
-  std::vector<unsigned char> buffer_;
+  std::vector<unsigned char> buffer_;  // the default framebuffer (MuJoCo renders into its own)
   OSMesaContext ctx_ = nullptr;
+  void (*destroy_)(OSMesaContext) = nullptr;
+  OSMESAproc (*proc_)(const char*) = nullptr;
 };
+
+/// EGL without a display server: each EGL device (EGL_EXT_platform_device: a GPU's, or Mesa's
+/// software device), then Mesa's surfaceless platform; a desktop OpenGL (compatibility) context,
+/// current without a surface where EGL_KHR_surfaceless_context allows, else on a pbuffer.
+class EglGl : public GlContext {
+ public:
+  EglGl(int width, int height) {
+    Load("EGL", {"libEGL.so.1", "libEGL.so"}, "install EGL (apt-get install libegl1 libegl-mesa0, or the GPU's driver)");
+    get_proc_ = Symbol<void* (*)(const char*)>("EGL", "eglGetProcAddress");
+    get_error_ = Symbol<EGLint (*)()>("EGL", "eglGetError");
+    query_string_ = Symbol<const char* (*)(EGLDisplay, EGLint)>("EGL", "eglQueryString");
+    initialize_ = Symbol<EGLBoolean (*)(EGLDisplay, EGLint*, EGLint*)>("EGL", "eglInitialize");
+    terminate_ = Symbol<EGLBoolean (*)(EGLDisplay)>("EGL", "eglTerminate");
+    bind_api_ = Symbol<EGLBoolean (*)(EGLenum)>("EGL", "eglBindAPI");
+    choose_config_ = Symbol<EGLBoolean (*)(EGLDisplay, const EGLint*, EGLConfig*, EGLint, EGLint*)>("EGL", "eglChooseConfig");
+    create_context_ = Symbol<EGLContext (*)(EGLDisplay, EGLConfig, EGLContext, const EGLint*)>("EGL", "eglCreateContext");
+    destroy_context_ = Symbol<EGLBoolean (*)(EGLDisplay, EGLContext)>("EGL", "eglDestroyContext");
+    create_pbuffer_ = Symbol<EGLSurface (*)(EGLDisplay, EGLConfig, const EGLint*)>("EGL", "eglCreatePbufferSurface");
+    destroy_surface_ = Symbol<EGLBoolean (*)(EGLDisplay, EGLSurface)>("EGL", "eglDestroySurface");
+    make_current_ = Symbol<EGLBoolean (*)(EGLDisplay, EGLSurface, EGLSurface, EGLContext)>("EGL", "eglMakeCurrent");
+
+    const char* client = query_string_(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+    const std::string extensions = client ? client : "";
+    auto has = [&](const std::string& list, const char* ext) { return (" " + list + " ").find(std::string(" ") + ext + " ") != std::string::npos; };
+    auto platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(get_proc_("eglGetPlatformDisplayEXT"));
+    std::vector<std::string> why;
+    if (!platform_display) {
+      why.push_back("no eglGetPlatformDisplayEXT (EGL_EXT_platform_base)");
+    } else {
+      // the devices
+      auto query_devices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(get_proc_("eglQueryDevicesEXT"));
+      if (has(extensions, "EGL_EXT_platform_device") && query_devices) {
+        EGLDeviceEXT devices[16];
+        EGLint n = 0;
+        if (!query_devices(16, devices, &n) || n == 0) why.push_back("no EGL device (eglQueryDevicesEXT)");
+        for (EGLint i = 0; i < n && !ctx_; ++i) {
+          Try(platform_display(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr), "device " + std::to_string(i), width, height, why, has);
+        }
+      } else {
+        why.push_back("no EGL_EXT_platform_device");
+      }
+      // the surfaceless platform
+      if (!ctx_ && has(extensions, "EGL_MESA_platform_surfaceless")) {
+        Try(platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr), "surfaceless platform", width, height,
+            why, has);
+      } else if (!ctx_) {
+        why.push_back("no EGL_MESA_platform_surfaceless");
+      }
+    }
+    if (!ctx_) {
+      std::string text;
+      for (const std::string& w : why) text += (text.empty() ? "" : "; ") + w;
+      throw GlUnavailable("EGL: no context: " + text);
+    }
+  }
+  ~EglGl() override {
+    make_current_(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    if (surface_ != EGL_NO_SURFACE) destroy_surface_(display_, surface_);
+    destroy_context_(display_, ctx_);
+    terminate_(display_);
+  }
+  const char* backend() const override { return "EGL"; }
+  void* Proc(const char* name) const override { return get_proc_(name); }
+
+ private:
+  template <typename Has>
+  void Try(EGLDisplay display, const std::string& what, int width, int height, std::vector<std::string>& why, const Has& has) {
+    auto fail = [&](const std::string& step) {
+      char code[16];
+      std::snprintf(code, sizeof(code), "0x%04x", get_error_());
+      why.push_back(what + ": " + step + " failed (EGL error " + code + ")");
+    };
+    if (display == EGL_NO_DISPLAY) return fail("eglGetPlatformDisplayEXT");
+    EGLint major = 0, minor = 0;
+    if (!initialize_(display, &major, &minor)) return fail("eglInitialize");
+    if (!bind_api_(EGL_OPENGL_API)) {
+      fail("eglBindAPI(EGL_OPENGL_API)");
+      terminate_(display);
+      return;
+    }
+    const EGLint attributes[] = {EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8, EGL_DEPTH_SIZE, 24,
+                                 EGL_STENCIL_SIZE, 8, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_NONE};
+    EGLConfig config = nullptr;
+    EGLint configs = 0;
+    if (!choose_config_(display, attributes, &config, 1, &configs) || configs < 1) {
+      fail("eglChooseConfig (8-bit RGBA, 24-bit depth, desktop OpenGL, pbuffer)");
+      terminate_(display);
+      return;
+    }
+    // MuJoCo 2.2 draws with the fixed-function pipeline: a compatibility context (EGL's default)
+    EGLContext ctx = create_context_(display, config, EGL_NO_CONTEXT, nullptr);
+    if (ctx == EGL_NO_CONTEXT) {
+      fail("eglCreateContext (desktop OpenGL)");
+      terminate_(display);
+      return;
+    }
+    const char* display_ext = query_string_(display, EGL_EXTENSIONS);
+    EGLSurface surface = EGL_NO_SURFACE;
+    if (!has(display_ext ? display_ext : "", "EGL_KHR_surfaceless_context")) {
+      const EGLint size[] = {EGL_WIDTH, width, EGL_HEIGHT, height, EGL_NONE};
+      surface = create_pbuffer_(display, config, size);
+      if (surface == EGL_NO_SURFACE) {
+        fail("eglCreatePbufferSurface");
+        destroy_context_(display, ctx);
+        terminate_(display);
+        return;
+      }
+    }
+    if (!make_current_(display, surface, surface, ctx)) {
+      fail("eglMakeCurrent");
+      if (surface != EGL_NO_SURFACE) destroy_surface_(display, surface);
+      destroy_context_(display, ctx);
+      terminate_(display);
+      return;
+    }
+    display_ = display;
+    surface_ = surface;
+    ctx_ = ctx;
+  }
+
+  EGLDisplay display_ = EGL_NO_DISPLAY;
+  EGLSurface surface_ = EGL_NO_SURFACE;
+  EGLContext ctx_ = EGL_NO_CONTEXT;
+  void* (*get_proc_)(const char*) = nullptr;
+  EGLint (*get_error_)() = nullptr;
+  const char* (*query_string_)(EGLDisplay, EGLint) = nullptr;
+  EGLBoolean (*initialize_)(EGLDisplay, EGLint*, EGLint*) = nullptr;
+  EGLBoolean (*terminate_)(EGLDisplay) = nullptr;
+  EGLBoolean (*bind_api_)(EGLenum) = nullptr;
+  EGLBoolean (*choose_config_)(EGLDisplay, const EGLint*, EGLConfig*, EGLint, EGLint*) = nullptr;
+  EGLContext (*create_context_)(EGLDisplay, EGLConfig, EGLContext, const EGLint*) = nullptr;
+  EGLBoolean (*destroy_context_)(EGLDisplay, EGLContext) = nullptr;
+  EGLSurface (*create_pbuffer_)(EGLDisplay, EGLConfig, const EGLint*) = nullptr;
+  EGLBoolean (*destroy_surface_)(EGLDisplay, EGLSurface) = nullptr;
+  EGLBoolean (*make_current_)(EGLDisplay, EGLSurface, EGLSurface, EGLContext) = nullptr;
+};
+
+/// The offscreen GL backends (--backend).
+enum class Backend { kAuto, kEgl, kOsMesa };
+
+std::unique_ptr<GlContext> MakeGl(Backend backend, int width, int height) {
+  if (backend == Backend::kEgl) return std::make_unique<EglGl>(width, height);
+  return std::make_unique<OsMesaGl>(width, height);
+}
+
+// the probe's pipe to its parent (in the probe's process)
+int g_probe_fd = -1;
+void ProbeWrite(const std::string& text) {
+  for (size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(g_probe_fd, text.data() + done, text.size() - done);
+    if (n <= 0) break;
+    done += static_cast<size_t>(n);
+  }
+}
+void OnProbeMujocoError(const char* msg) {
+  ProbeWrite(std::string("MuJoCo: ") + msg);
+  std::_Exit(1);
+}
+
+/// Whether `backend` gives a context that MuJoCo's renderer works in for `m` (its offscreen
+/// framebuffer included), tried in a child process, so that a failure leaves no GL library loaded
+/// in this one: "" when it does, else why not.
+std::string ProbeGl(Backend backend, const mjModel* m, int width, int height) {
+  int fds[2];
+  if (::pipe(fds) != 0) return std::string("cannot create a pipe for the probe: ") + std::strerror(errno);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return std::string("cannot fork the probe: ") + std::strerror(errno);
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    g_probe_fd = fds[1];
+    mju_user_error = OnProbeMujocoError;
+    try {
+      const std::unique_ptr<GlContext> gl = MakeGl(backend, width, height);
+      mjrContext context;
+      mjr_defaultContext(&context);
+      mjr_makeContext(m, &context, mjFONTSCALE_100);
+      mjr_setBuffer(mjFB_OFFSCREEN, &context);
+      if (context.currentBuffer != mjFB_OFFSCREEN) {
+        ProbeWrite(std::string(gl->backend()) + ": MuJoCo could not use its offscreen framebuffer");
+        std::_Exit(1);
+      }
+    } catch (const std::exception& e) {
+      ProbeWrite(e.what());
+      std::_Exit(1);
+    }
+    std::_Exit(0);
+  }
+  ::close(fds[1]);
+  std::string why;
+  char buf[512];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof(buf))) != 0;) {
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) break;
+    why.append(buf, static_cast<size_t>(n));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
+  if (WIFSIGNALED(status)) why += (why.empty() ? "" : "; ") + std::string("the probe died of signal ") + std::to_string(WTERMSIG(status));
+  return why.empty() ? "failed without a message" : why;
+}
+
+/// The offscreen context for rendering `m` at width x height: `backend`, or for kAuto EGL when it
+/// works with MuJoCo (a GPU, or Mesa's software renderer), else OSMesa. Sets g_gl_backend and
+/// g_gl_tried; throws GlUnavailable naming each backend tried and why it failed.
+std::unique_ptr<GlContext> OpenGl(Backend backend, const mjModel* m, int width, int height) {
+  g_gl_tried.clear();
+  if (backend == Backend::kAuto) {
+    const std::string why = ProbeGl(Backend::kEgl, m, width, height);
+    if (why.empty()) {
+      backend = Backend::kEgl;
+    } else {
+      g_gl_tried = (why.rfind("EGL", 0) == 0 ? "" : "EGL: ") + why;
+      backend = Backend::kOsMesa;
+    }
+  }
+  g_gl_backend = backend == Backend::kEgl ? "EGL" : "OSMesa";
+  try {
+    return MakeGl(backend, width, height);
+  } catch (const GlUnavailable& e) {
+    throw GlUnavailable("no offscreen GL: " + std::string(e.what()) + (g_gl_tried.empty() ? "" : "; tried first: " + g_gl_tried));
+  }
+}
 
 // ---------------------------------------------------------------------------------------------
 // the encoder
@@ -145,11 +442,19 @@ std::string FindOnPath(const std::string& program) {
   return "";
 }
 
-/// Raw RGB frames (rows top to bottom) piped to ffmpeg, H.264 in MP4, into a temporary file beside
-/// `out` that Finish() renames over it. Destroyed unfinished, it stops ffmpeg and removes the file.
+/// Raw frames as GL reads them (BGRA, rows bottom to top) piped to ffmpeg, H.264 in MP4, into a
+/// temporary file beside `out` that Finish() renames over it. The frames go to ffmpeg from a
+/// thread of their own, so that rendering goes on while ffmpeg takes the last: Acquire() a frame
+/// buffer (one of kSlots), fill it, Submit() it. Destroyed unfinished, the writer stops ffmpeg and
+/// removes the file.
 class VideoWriter {
  public:
-  VideoWriter(const std::string& out, int width, int height, double fps) : out_(out), frame_bytes_(3ull * width * height) {
+  static constexpr int kSlots = 3;
+  static constexpr int kBytesPerPixel = 4;
+
+  /// `preset`: x264's speed preset (ultrafast ... veryslow).
+  VideoWriter(const std::string& out, int width, int height, double fps, const std::string& preset)
+      : out_(out), frame_bytes_(static_cast<size_t>(kBytesPerPixel) * width * height) {
     const std::string ffmpeg = FindOnPath("ffmpeg");
     if (ffmpeg.empty()) {
       throw RenderError("ffmpeg not found on PATH: it encodes the video; install it with apt-get install ffmpeg "
@@ -165,16 +470,18 @@ class VideoWriter {
     char size[32], rate[32];
     std::snprintf(size, sizeof(size), "%dx%d", width, height);
     std::snprintf(rate, sizeof(rate), "%.6g", fps);
+    // vflip: GL's rows run bottom to top (ffmpeg flips by a negative stride, without a copy)
     std::vector<std::string> args = {ffmpeg, "-hide_banner", "-nostdin", "-loglevel", "error", "-y",
-                                     "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", size, "-r", rate, "-i", "-",
-                                     "-c:v", "libx264", "-preset", "veryfast", "-crf", "20", "-pix_fmt", "yuv420p",
+                                     "-f", "rawvideo", "-pix_fmt", "bgra", "-s", size, "-r", rate, "-i", "-",
+                                     "-vf", "vflip", "-c:v", "libx264", "-preset", preset, "-crf", "20", "-pix_fmt", "yuv420p",
                                      "-movflags", "+faststart", "-f", "mp4", partial_};
     int fds[2];
-    if (::pipe(fds) != 0) throw RenderError("cannot create a pipe to ffmpeg: " + std::string(std::strerror(errno)));
+    if (::pipe2(fds, O_CLOEXEC) != 0) throw RenderError("cannot create a pipe to ffmpeg: " + std::string(std::strerror(errno)));
+    // room for a whole frame in the pipe, so that a write rarely waits on ffmpeg
+    ::fcntl(fds[1], F_SETPIPE_SZ, static_cast<int>(std::min<size_t>(frame_bytes_, 1 << 20)));
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_adddup2(&actions, fds[0], 0);
-    posix_spawn_file_actions_addclose(&actions, fds[1]);
     posix_spawn_file_actions_addopen(&actions, 1, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&actions, 1, 2);
     std::vector<char*> argv;
@@ -189,12 +496,20 @@ class VideoWriter {
     }
     g_ffmpeg_pid = pid_;
     fd_ = fds[1];
+    for (auto& s : slots_) s.resize(frame_bytes_);
+    thread_ = std::thread([this] { WriteFrames(); });
   }
 
   ~VideoWriter() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      closing_ = true;
+    }
+    changed_.notify_all();
+    if (pid_ > 0) ::kill(pid_, SIGTERM);  // a write blocked on ffmpeg fails
+    if (thread_.joinable()) thread_.join();
     if (fd_ >= 0) ::close(fd_);
     if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
       int status = 0;
       ::waitpid(pid_, &status, 0);
     }
@@ -206,20 +521,34 @@ class VideoWriter {
   VideoWriter(const VideoWriter&) = delete;
   VideoWriter& operator=(const VideoWriter&) = delete;
 
-  /// One frame: width x height x 3 bytes, RGB, the top row first.
-  void Write(const unsigned char* rgb) {
-    size_t done = 0;
-    while (done < frame_bytes_) {
-      const ssize_t n = ::write(fd_, rgb + done, frame_bytes_ - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) throw RenderError("ffmpeg stopped reading frames: " + LogTail());
-      done += static_cast<size_t>(n);
+  /// A buffer for the next frame, frame_bytes() long; waits while every buffer is queued. Throws
+  /// RenderError when ffmpeg stopped taking frames.
+  unsigned char* Acquire() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return queued_ < kSlots || !error_.empty(); });
+    if (!error_.empty()) throw RenderError(error_);
+    return slots_[(next_ + queued_) % kSlots].data();
+  }
+  /// Queues the frame in the buffer of the last Acquire().
+  void Submit() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++queued_;
     }
+    changed_.notify_all();
     ++frames_;
   }
 
   /// Ends the stream, waits for ffmpeg and renames the video into place.
   void Finish() {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [&] { return queued_ == 0 || !error_.empty(); });
+      closing_ = true;
+    }
+    changed_.notify_all();
+    thread_.join();
+    if (!error_.empty()) throw RenderError(error_);
     ::close(fd_);
     fd_ = -1;
     int status = 0;
@@ -233,8 +562,41 @@ class VideoWriter {
   }
 
   int frames() const { return frames_; }
+  size_t frame_bytes() const { return frame_bytes_; }
 
  private:
+  // the writer thread: the queued frames, oldest first, into the pipe
+  void WriteFrames() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      changed_.wait(lock, [&] { return queued_ > 0 || closing_; });
+      if (queued_ == 0) return;
+      const unsigned char* frame = slots_[next_].data();
+      lock.unlock();
+      size_t done = 0;
+      bool ok = true;
+      while (done < frame_bytes_) {
+        const ssize_t n = ::write(fd_, frame + done, frame_bytes_ - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+          ok = false;
+          break;
+        }
+        done += static_cast<size_t>(n);
+      }
+      lock.lock();
+      if (!ok) {
+        if (!closing_) error_ = "ffmpeg stopped reading frames: " + LogTail();
+        else error_ = "interrupted";
+        changed_.notify_all();
+        return;
+      }
+      next_ = (next_ + 1) % kSlots;
+      --queued_;
+      changed_.notify_all();
+    }
+  }
+
   std::string LogTail() const {
     std::ifstream in(log_);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -249,10 +611,41 @@ class VideoWriter {
   int fd_ = -1;
   int frames_ = 0;
   bool finished_ = false;
+  std::vector<unsigned char> slots_[kSlots];
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  int next_ = 0;    // the oldest queued slot
+  int queued_ = 0;  // slots queued for the writer
+  bool closing_ = false;
+  std::string error_;
+  std::thread thread_;
 };
 
 // ---------------------------------------------------------------------------------------------
 // the scene
+
+/// Wall-clock seconds of the steps of a frame, summed over the frames.
+struct StepTimes {
+  double scene = 0;   // MuJoCo's kinematics and abstract scene, the markers and the text
+  double draw = 0;    // mjr_render and the text overlays: GL's commands (with the vertex work)
+  double raster = 0;  // glFinish: the rasteriser's threads finishing the frame
+  double read = 0;    // glReadPixels
+  double wait = 0;    // waiting for a free frame buffer: the encoder is behind
+};
+
+/// Seconds since the last Lap() (or the construction).
+class Stopwatch {
+ public:
+  double Lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return s;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 /// RGBA of a residual: green at 0, yellow at half the scale, red from the scale on.
 void ResidualColour(double residual, double scale, float rgba[4]) {
@@ -270,8 +663,9 @@ void ResidualColour(double residual, double scale, float rgba[4]) {
 /// DB's MuJoCo model and data, the abstract scene and the GL context of MuJoCo, and the view.
 class DbRenderer {
  public:
-  /// `samples`: multisampling (0 none); `shadows`: a shadow pass for the key light.
-  DbRenderer(const mimic::KinematicModel& db, int width, int height, int samples, bool shadows)
+  /// `samples`: multisampling (0 none); `shadows`: a shadow pass for the key light; `backend`:
+  /// the offscreen GL (OpenGl).
+  DbRenderer(const mimic::KinematicModel& db, int width, int height, int samples, bool shadows, Backend backend)
       : model_(mimic::LoadDbMujocoModel()), width_(width), height_(height), shadows_(shadows) {
     mjModel* m = model_.get();
     // the offscreen framebuffer must hold the frame
@@ -309,15 +703,30 @@ class DbRenderer {
     mjv_makeScene(m, &scene_, 4000);
     mjv_defaultCamera(&camera_);
     camera_.type = mjCAMERA_FREE;
+    gl_ = OpenGl(backend, m, width, height);
     mjr_defaultContext(&context_);
     mjr_makeContext(m, &context_, mjFONTSCALE_100);
     mjr_setBuffer(mjFB_OFFSCREEN, &context_);
     if (context_.currentBuffer != mjFB_OFFSCREEN) {
-      throw RenderError("no offscreen GL: MuJoCo could not use its offscreen framebuffer under OSMesa");
+      throw RenderError("no offscreen GL: MuJoCo could not use its offscreen framebuffer under " + g_gl_backend);
     }
+    gl_finish_ = reinterpret_cast<void (*)()>(gl_->Proc("glFinish"));
+    gl_read_pixels_ = reinterpret_cast<void (*)(GLint, GLint, GLsizei, GLsizei, GLenum, GLenum, void*)>(gl_->Proc("glReadPixels"));
+    gl_pixel_store_ = reinterpret_cast<void (*)(GLenum, GLint)>(gl_->Proc("glPixelStorei"));
+    gl_bind_framebuffer_ = reinterpret_cast<void (*)(GLenum, GLuint)>(gl_->Proc("glBindFramebuffer"));
+    gl_blit_framebuffer_ =
+        reinterpret_cast<void (*)(GLint, GLint, GLint, GLint, GLint, GLint, GLint, GLint, GLbitfield, GLenum)>(gl_->Proc("glBlitFramebuffer"));
+    auto get_string = reinterpret_cast<const GLubyte* (*)(GLenum)>(gl_->Proc("glGetString"));
+    if (!gl_finish_ || !gl_read_pixels_ || !gl_pixel_store_ || !gl_bind_framebuffer_ || !gl_blit_framebuffer_ || !get_string) {
+      throw RenderError("no offscreen GL: " + g_gl_backend + " lacks glFinish, glReadPixels, glPixelStorei or glBlitFramebuffer");
+    }
+    const GLubyte* renderer = get_string(GL_RENDERER);
+    const GLubyte* version = get_string(GL_VERSION);
+    gl_name_ = g_gl_backend + ", " + (renderer ? reinterpret_cast<const char*>(renderer) : "?") + ", OpenGL " +
+               (version ? reinterpret_cast<const char*>(version) : "?");
+    std::fprintf(stderr, "GL: %s%s\n", gl_name_.c_str(), g_gl_tried.empty() ? "" : (" (" + g_gl_tried + ")").c_str());
+    gl_pixel_store_(GL_PACK_ALIGNMENT, 1);
     viewport_ = {0, 0, width, height};
-    flipped_.resize(3ull * width * height);
-    pixels_.resize(3ull * width * height);
 
     // the floor: a checkerboard under DB's feet at zero configuration
     SetJointAngles(data_.get(), Eigen::VectorXd::Zero(db.num_joints()));
@@ -395,6 +804,8 @@ class DbRenderer {
     scene_.flags[mjRND_SHADOW] = shadows_;
     scene_.flags[mjRND_REFLECTION] = 0;
     scene_.flags[mjRND_SKYBOX] = 0;
+    scene_.flags[mjRND_HAZE] = 0;
+    scene_.flags[mjRND_FOG] = 0;
     // the floor: an 8 m square with a 0.5 m grid, centred under the view; a backdrop behind it
     const double half = 3.0, step = 0.5;
     const double cx = std::round(camera_.lookat[0] / step) * step, cy = std::round(camera_.lookat[1] / step) * step;
@@ -476,22 +887,32 @@ class DbRenderer {
     g->category = mjCAT_DECOR;
   }
 
-  /// Renders the scene with `top_left` and `bottom_left` text and returns the frame, RGB, the top
-  /// row first (valid until the next call).
-  const unsigned char* Render(const std::string& top_left, const std::string& bottom_left) {
+  /// Renders the scene with `top_left` and `bottom_left` text into `bgra` (width x height x 4
+  /// bytes, BGRA, the bottom row first, as GL reads it); adds the time of each step to `t`.
+  void Render(const char* top_left, const char* bottom_left, unsigned char* bgra, StepTimes& t) {
+    Stopwatch w;
     mjr_render(viewport_, &scene_, &context_);
-    if (!top_left.empty()) mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport_, top_left.c_str(), nullptr, &context_);
-    if (!bottom_left.empty()) {
-      mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, viewport_, bottom_left.c_str(), nullptr, &context_);
+    if (*top_left) mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport_, top_left, nullptr, &context_);
+    if (*bottom_left) mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, viewport_, bottom_left, nullptr, &context_);
+    t.draw += w.Lap();
+    // the rasteriser's threads finish the frame
+    gl_finish_();
+    t.raster += w.Lap();
+    // multisampled: resolved into the second framebuffer first (as mjr_readPixels does)
+    if (context_.offSamples) {
+      gl_bind_framebuffer_(GL_READ_FRAMEBUFFER, context_.offFBO);
+      gl_bind_framebuffer_(GL_DRAW_FRAMEBUFFER, context_.offFBO_r);
+      gl_blit_framebuffer_(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+      gl_bind_framebuffer_(GL_READ_FRAMEBUFFER, context_.offFBO_r);
     }
-    mjr_readPixels(pixels_.data(), nullptr, viewport_, &context_);
-    // GL's rows run bottom to top
-    const size_t row = 3ull * width_;
-    for (int y = 0; y < height_; ++y) {
-      std::memcpy(flipped_.data() + row * y, pixels_.data() + row * (height_ - 1 - y), row);
-    }
-    return flipped_.data();
+    // BGRA: the layout of the software renderer's colour buffer, read without a conversion
+    gl_read_pixels_(0, 0, width_, height_, GL_BGRA, GL_UNSIGNED_BYTE, bgra);
+    if (context_.offSamples) mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+    t.read += w.Lap();
   }
+
+  /// The backend, GL_RENDERER and GL_VERSION.
+  const std::string& gl_name() const { return gl_name_; }
 
  private:
   mimic::MjModelPtr model_;
@@ -506,7 +927,13 @@ class DbRenderer {
   mjvCamera camera_;
   mjrContext context_;
   mjrRect viewport_{};
-  std::vector<unsigned char> pixels_, flipped_;
+  std::unique_ptr<GlContext> gl_;
+  std::string gl_name_;
+  void (*gl_finish_)() = nullptr;
+  void (*gl_read_pixels_)(GLint, GLint, GLsizei, GLsizei, GLenum, GLenum, void*) = nullptr;
+  void (*gl_pixel_store_)(GLenum, GLint) = nullptr;
+  void (*gl_bind_framebuffer_)(GLenum, GLuint) = nullptr;
+  void (*gl_blit_framebuffer_)(GLint, GLint, GLint, GLint, GLint, GLint, GLint, GLint, GLbitfield, GLenum) = nullptr;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -520,6 +947,8 @@ struct Options {
   double fps = 0.0;  // 0: the default
   double residual_scale = 0.030;
   bool shadows = false;
+  Backend backend = Backend::kAuto;
+  std::string preset = "ultrafast";  // x264's
 };
 
 /// Azimuth and elevation (deg) of a --camera value.
@@ -553,19 +982,37 @@ double CpuSeconds() {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/// ffmpeg's CPU time: its user and system time once it has been waited for (getrusage of the
+/// children).
+double ChildrenCpuSeconds() {
+  rusage u{};
+  ::getrusage(RUSAGE_CHILDREN, &u);
+  return u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec + 1e-6 * u.ru_stime.tv_usec;
+}
+
+/// The times of a render: its steps and the CPU time, from the first frame.
 struct Timing {
-  double render_s = 0.0;  // scene, GL and read-back
-  double render_cpu_s = 0.0;  // the same, CPU time of this process (GL's threads included)
+  StepTimes steps;
+  double cpu_start = CpuSeconds();
+  double children_cpu_start = ChildrenCpuSeconds();
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 };
 
-void PrintSummary(const std::string& out, int frames, int width, int height, double fps, const Timing& t) {
+void PrintSummary(const std::string& out, int frames, int width, int height, double fps, const std::string& gl,
+                  const std::string& preset, const Timing& t) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t.start).count();
+  const double cpu = CpuSeconds() - t.cpu_start, encoder_cpu = ChildrenCpuSeconds() - t.children_cpu_start;
+  const StepTimes& s = t.steps;
+  const double render = s.scene + s.draw + s.raster + s.read;
+  const double ms = frames ? 1e3 / frames : 0.0;
   std::printf("wrote %s: %d frames, %dx%d, %.6g fps\n", out.c_str(), frames, width, height, fps);
-  std::printf("  render: %.1f frames/s (scene, GL, read-back: %.2f ms per frame, %.2f ms of CPU); overall with "
-              "encoding: %.1f frames/s\n", t.render_s > 0 ? frames / t.render_s : 0.0,
-              frames ? 1e3 * t.render_s / frames : 0.0, frames ? 1e3 * t.render_cpu_s / frames : 0.0,
+  std::printf("  render: %.1f frames/s (%.2f ms per frame: scene %.2f, GL draw %.2f, raster %.2f, read-back %.2f); overall "
+              "with encoding: %.1f frames/s\n",
+              render > 0 ? frames / render : 0.0, ms * render, ms * s.scene, ms * s.draw, ms * s.raster, ms * s.read,
               total > 0 ? frames / total : 0.0);
+  std::printf("  CPU per frame: %.2f ms rendering (GL's threads included), %.2f ms encoding (ffmpeg, x264 %s); "
+              "%.2f ms per frame waiting for the encoder; GL: %s\n",
+              ms * cpu, ms * encoder_cpu, preset.c_str(), ms * s.wait, gl.c_str());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -625,8 +1072,7 @@ int RenderTrial(const Options& o) {
     row_of[v] = rows[k];
   }
 
-  OsMesaContext gl(o.width, o.height);
-  DbRenderer r(kin, o.width, o.height, o.samples, o.shadows);
+  DbRenderer r(kin, o.width, o.height, o.samples, o.shadows, o.backend);
   mimic::KinematicsWorkspace ws(kin);
   const std::vector<mimic::BodyPoint> points = model.BodyPoints();
   const int pelvis_link = kin.root_link();
@@ -672,7 +1118,7 @@ int RenderTrial(const Options& o) {
   const auto [azimuth, elevation] = CameraAngles(o.camera);
   r.Frame(lo, hi, azimuth, elevation);
 
-  VideoWriter video(o.out, o.width, o.height, fps);
+  VideoWriter video(o.out, o.width, o.height, fps, o.preset);
   Timing timing;
   const float predicted_rgba[4] = {0.15f, 0.35f, 0.95f, 1.0f}, unseen_rgba[4] = {0.5f, 0.5f, 0.5f, 1.0f};
   const float bone_rgba[4] = {0.85f, 0.55f, 0.25f, 1.0f};
@@ -682,8 +1128,7 @@ int RenderTrial(const Options& o) {
     if (g_stop) throw RenderError("interrupted; no video written");
     const int row = row_of[v];
     const int f = static_cast<int>(clip.frame[row]) - trial.first_frame;
-    const auto begin = std::chrono::steady_clock::now();
-    const double cpu_begin = CpuSeconds();
+    Stopwatch w;
     r.SetJointAngles(r.data(), clip.theta[row]);
     r.BeginScene(r.data());
     const Eigen::Isometry3d X = PerformerToView(row);
@@ -719,13 +1164,14 @@ int RenderTrial(const Options& o) {
     std::snprintf(top, sizeof(top), "frame %lld  t %.2f s\nmarker RMS %.1f mm (%d seen)", static_cast<long long>(clip.frame[row]),
                   clip.time[row] - t0, seen ? 1e3 * std::sqrt(sum2 / seen) : 0.0, seen);
     std::snprintf(bottom, sizeof(bottom), "%s", side ? "performer (left), DB (right)" : "DB, markers: measured (by residual), predicted (blue)");
-    const unsigned char* rgb = r.Render(top, bottom);
-    timing.render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-    timing.render_cpu_s += CpuSeconds() - cpu_begin;
-    video.Write(rgb);
+    timing.steps.scene += w.Lap();
+    unsigned char* frame = video.Acquire();
+    timing.steps.wait += w.Lap();
+    r.Render(top, bottom, frame, timing.steps);
+    video.Submit();
   }
   video.Finish();
-  PrintSummary(o.out, video.frames(), o.width, o.height, fps, timing);
+  PrintSummary(o.out, video.frames(), o.width, o.height, fps, r.gl_name(), o.preset, timing);
   return 0;
 }
 
@@ -745,8 +1191,7 @@ int RenderRecording(const Options& o) {
   const double fps = o.fps > 0 ? o.fps : 30.0;
   const int frames = VideoFrames(1e-9 * static_cast<double>(t1 - t0), fps);
 
-  OsMesaContext gl(o.width, o.height);
-  DbRenderer r(db, o.width, o.height, o.samples, o.shadows);
+  DbRenderer r(db, o.width, o.height, o.samples, o.shadows, o.backend);
   const Eigen::Vector3d offset(0, -1.2, 0);  // the performer's DB, to the viewer's left
   // the camera: both robots over the take
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
@@ -769,7 +1214,7 @@ int RenderRecording(const Options& o) {
   const auto [azimuth, elevation] = CameraAngles(o.camera);
   r.Frame(lo, hi, azimuth, elevation);
 
-  VideoWriter video(o.out, o.width, o.height, fps);
+  VideoWriter video(o.out, o.width, o.height, fps, o.preset);
   Timing timing;
   mimic::SeriesCursor perf(in.performer), robot(in.robot);
   Eigen::VectorXd q_perf(db.num_joints()), q_robot(db.num_joints());
@@ -781,8 +1226,7 @@ int RenderRecording(const Options& o) {
   for (int v = 0; v < frames; ++v) {
     if (g_stop) throw RenderError("interrupted; no video written");
     const int64_t t = t0 + static_cast<int64_t>(std::llround(v * 1e9 / fps));
-    const auto begin = std::chrono::steady_clock::now();
-    const double cpu_begin = CpuSeconds();
+    Stopwatch w;
     perf.At(t, q_perf);
     robot.At(t, q_robot);
     r.SetJointAngles(r.second(), q_perf);
@@ -793,13 +1237,14 @@ int RenderRecording(const Options& o) {
     for (int j : mocap) sum2 += (q_robot[j] - q_perf[j]) * (q_robot[j] - q_perf[j]);
     std::snprintf(top, sizeof(top), "t %.2f s\nplant - performer: RMS %.1f deg over %zu mocap joints", 1e-9 * (t - t0),
                   std::sqrt(sum2 / mocap.size()) * 180.0 / M_PI, mocap.size());
-    const unsigned char* rgb = r.Render(top, "performer (left, mimic/body_pose), DB (right, mimic/plant_state)");
-    timing.render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-    timing.render_cpu_s += CpuSeconds() - cpu_begin;
-    video.Write(rgb);
+    timing.steps.scene += w.Lap();
+    unsigned char* frame = video.Acquire();
+    timing.steps.wait += w.Lap();
+    r.Render(top, "performer (left, mimic/body_pose), DB (right, mimic/plant_state)", frame, timing.steps);
+    video.Submit();
   }
   video.Finish();
-  PrintSummary(o.out, video.frames(), o.width, o.height, fps, timing);
+  PrintSummary(o.out, video.frames(), o.width, o.height, fps, r.gl_name(), o.preset, timing);
   return 0;
 }
 
@@ -855,6 +1300,21 @@ int main(int argc, char** argv) {
       else if (a == "--residual-scale-mm") o.residual_scale = 1e-3 * number(1);
       else if (a == "--up") o.up = value();
       else if (a == "--shadows") o.shadows = true;
+      else if (a == "--backend") {
+        const std::string b = value();
+        if (b == "auto") o.backend = Backend::kAuto;
+        else if (b == "egl") o.backend = Backend::kEgl;
+        else if (b == "osmesa") o.backend = Backend::kOsMesa;
+        else throw std::invalid_argument("--backend: expected auto, egl or osmesa, got '" + b + "'");
+      }
+      else if (a == "--preset") {
+        o.preset = value();
+        static const char* kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower", "veryslow"};
+        if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets)) {
+          throw std::invalid_argument("--preset: expected one of x264's presets ultrafast, superfast, veryfast, faster, fast, medium, "
+                                      "slow, slower, veryslow, got '" + o.preset + "'");
+        }
+      }
       else if (a == "--samples") {
         o.samples = static_cast<int>(number(0));
         if (o.samples > 16) throw std::invalid_argument("--samples: at most 16");

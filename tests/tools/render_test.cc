@@ -258,6 +258,21 @@ TEST_F(RenderTest, ACsvOfOtherColumnsIsNamedAndNothingIsWritten) {
   EXPECT_EQ(FilesExcept(dir_, {"clip.c3d", "joints.csv"}), std::vector<std::string>{});
 }
 
+TEST_F(RenderTest, ACsvWithAJointMissingNamesTheColumn) {
+  // the last joint's column gone from the header and every row
+  std::ifstream in(dir_ / "joints.csv");
+  std::ofstream out(dir_ / "short.csv");
+  for (std::string line; std::getline(in, line);) out << line.substr(0, line.rfind(',')) << "\n";
+  out.close();
+  const std::string last = mimic::KinematicModel::Db().joint(mimic::KinematicModel::Db().num_joints() - 1).name;
+  const ShellResult r = Shell(kBin + "/mimic-render --model " + kSynthetic + "/performer.yaml --trial " + (dir_ / "clip.c3d").string() +
+                              " --joints " + (dir_ / "short.csv").string() + " --out " + (dir_ / "short.mp4").string());
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("short.csv:1: header column 38 is '(nothing)', expected '" + last + "'"), std::string::npos) << r.out;
+  fs::remove(dir_ / "short.csv");
+  EXPECT_EQ(FilesExcept(dir_, {"clip.c3d", "joints.csv"}), std::vector<std::string>{});
+}
+
 TEST_F(RenderTest, WithoutFfmpegItSaysHowToInstallIt) {
   const fs::path empty = dir_ / "no-programs";
   fs::create_directories(empty);
@@ -287,13 +302,64 @@ TEST_F(RenderTest, AFailingEncoderLeavesNoVideo) {
   EXPECT_EQ(FilesExcept(dir_, {"clip.c3d", "joints.csv"}), std::vector<std::string>{});
 }
 
-TEST_F(RenderTest, WithoutOffscreenGlItNamesTheBackendTried) {
-  // Mesa limited to OpenGL 1.1: below what MuJoCo's renderer needs
+TEST_F(RenderTest, WithoutOffscreenGlItNamesTheBackendsTried) {
+  // Mesa limited to OpenGL 1.1: below what MuJoCo's renderer needs, through EGL and OSMesa alike
   const std::string video = (dir_ / "nogl.mp4").string();
   const ShellResult r = Shell("MESA_GL_VERSION_OVERRIDE=1.1 " + RenderCommand("--out " + video));
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("OSMesa"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("EGL"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("OpenGL version 1.5 or higher required"), std::string::npos) << r.out;
   EXPECT_EQ(FilesExcept(dir_, {"clip.c3d", "joints.csv"}), std::vector<std::string>{});
+}
+
+TEST_F(RenderTest, AMissingGlLibraryIsAMessageNotALoaderFailure) {
+  // mimic-render loads its GL at run time: it starts without libOSMesa and libEGL
+  const ShellResult ldd = Shell("ldd " + kBin + "/mimic-render");
+  ASSERT_EQ(ldd.status, 0) << ldd.out;
+  EXPECT_EQ(ldd.out.find("libOSMesa"), std::string::npos) << ldd.out;
+  EXPECT_EQ(ldd.out.find("libEGL"), std::string::npos) << ldd.out;
+  // both libraries unloadable (an empty file over each, in a mount namespace of its own)
+  const ShellResult lib = Shell("for l in libOSMesa.so.8 libEGL.so.1; do p=$(ldconfig -p | awk -v l=$l '$1 == l { print $NF; exit }'); "
+                                "[ -n \"$p\" ] || exit 1; echo \"$p\"; done");
+  if (lib.status != 0) GTEST_SKIP() << "libOSMesa.so.8 or libEGL.so.1 not installed: " << lib.out;
+  std::istringstream paths(lib.out);
+  std::string osmesa, egl;
+  paths >> osmesa >> egl;
+  if (Shell("unshare -m sh -c 'mount --bind /dev/null " + osmesa + "'").status != 0) {
+    GTEST_SKIP() << "no mount namespace here (unshare -m needs root)";
+  }
+  const std::string video = (dir_ / "nolib.mp4").string();
+  for (const std::string backend : {"osmesa", "auto"}) {
+    const ShellResult r = Shell("unshare -m sh -c 'mount --bind /dev/null " + osmesa + " && mount --bind /dev/null " + egl + " && " +
+                                RenderCommand("--out " + video + " --backend " + backend) + "'");
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("no offscreen GL: OSMesa: libOSMesa.so.8 cannot be loaded"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("apt-get install libosmesa6"), std::string::npos) << r.out;
+    if (backend == "auto") EXPECT_NE(r.out.find("EGL: libEGL.so.1 cannot be loaded"), std::string::npos) << r.out;
+  }
+  EXPECT_EQ(FilesExcept(dir_, {"clip.c3d", "joints.csv"}), std::vector<std::string>{});
+}
+
+TEST_F(RenderTest, EglAndOsMesaRenderTheSameFrame) {
+  // both backends (Mesa's software renderer behind each here, or a GPU's behind EGL): the same
+  // scene, so the same picture up to the rasteriser's and the encoder's rounding
+  std::vector<std::vector<unsigned char>> frames;
+  for (const std::string backend : {"osmesa", "egl"}) {
+    const std::string video = (dir_ / (backend + ".mp4")).string();
+    const ShellResult r = Shell(RenderCommand("--out " + video + " --backend " + backend));
+    if (backend == "egl" && r.status == 1 && r.out.find("no offscreen GL: EGL") != std::string::npos) {
+      GTEST_SKIP() << "EGL gives no context here: " << r.out;
+    }
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("GL: " + std::string(backend == "egl" ? "EGL" : "OSMesa")), std::string::npos) << r.out;
+    frames.push_back(DecodeFrame(video, 5, dir_));
+    ASSERT_EQ(frames.back().size(), 3u * kWidth * kHeight);
+    fs::remove(video);
+  }
+  size_t differ = 0;
+  for (size_t i = 0; i < frames[0].size(); ++i) differ += std::abs(frames[0][i] - frames[1][i]) > 24;
+  EXPECT_LT(differ, frames[0].size() / 100) << differ << " of " << frames[0].size() << " bytes differ";
 }
 
 TEST_F(RenderTest, ARecordingShowsThePlantBesideThePerformer) {
