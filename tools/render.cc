@@ -68,6 +68,7 @@ difference is the robot's tracking error and delay.
   --joints FILE      joint trajectory CSV (frame,time,rx,ry,rz,dx,dy,dz,<DB's 30 joints>)
   --recording FILE   a recording of mimic-record with mimic/body_pose and mimic/plant_state
   --out FILE         the video (.mp4)
+  --duration S       with --recording: its first S seconds (default: all)
   --width W          pixels (default 640, at least 640)
   --height H         pixels (default 480, at least 480)
   --fps F            video frame rate (default: the trial's rate when at most 60 Hz, else 30; 30 for
@@ -945,6 +946,7 @@ struct Options {
   int width = 640, height = 480;
   int samples = 0;  // multisampling
   double fps = 0.0;  // 0: the default
+  double duration = 0.0;  // s of a recording; 0: all
   double residual_scale = 0.030;
   bool shadows = false;
   Backend backend = Backend::kAuto;
@@ -1183,7 +1185,8 @@ int RenderRecording(const Options& o) {
   const mimic::tools::RecordedFidelityInput in = mimic::tools::ReadFidelityInput(o.recording, db.num_joints());
   if (in.ignored_bytes) std::cerr << "warning: " << o.recording << ": " << in.ignored_bytes << " bytes at the end are not whole records\n";
   const int64_t t0 = std::max(in.performer.t_ns.front(), in.robot.t_ns.front());
-  const int64_t t1 = std::min(in.performer.t_ns.back(), in.robot.t_ns.back());
+  int64_t t1 = std::min(in.performer.t_ns.back(), in.robot.t_ns.back());
+  if (o.duration > 0) t1 = std::min(t1, t0 + static_cast<int64_t>(std::llround(o.duration * 1e9)));
   if (t1 <= t0) {
     throw RenderError(o.recording + ": the body poses (mimic/body_pose) and the plant states (mimic/plant_state) do not "
                       "overlap in time");
@@ -1295,6 +1298,10 @@ int main(int argc, char** argv) {
       else if (a == "--width") o.width = static_cast<int>(number(640));
       else if (a == "--height") o.height = static_cast<int>(number(480));
       else if (a == "--fps") o.fps = number(1);
+      else if (a == "--duration") {
+        o.duration = number(0);
+        if (o.duration <= 0) throw std::invalid_argument("--duration: expected a number of seconds above 0");
+      }
       else if (a == "--camera") o.camera = value();
       else if (a == "--layout") o.layout = value();
       else if (a == "--residual-scale-mm") o.residual_scale = 1e-3 * number(1);
@@ -1329,6 +1336,7 @@ int main(int argc, char** argv) {
     if (trial_mode && (o.model.empty() || o.trial.empty() || o.joints.empty())) {
       throw std::invalid_argument("--model, --trial and --joints go together");
     }
+    if (trial_mode && o.duration > 0) throw std::invalid_argument("--duration goes with --recording (a trial's frames: --trial FILE:FIRST-LAST)");
     if (o.layout != "overlay" && o.layout != "side") throw std::invalid_argument("--layout: expected overlay or side, got '" + o.layout + "'");
     if (o.width % 2 || o.height % 2) throw std::invalid_argument("--width and --height must be even (H.264 in yuv420p)");
     CameraAngles(o.camera);

@@ -3,7 +3,9 @@
 // and at the best lag, and the marker error of the robot's posture), PNG plots (latency CDF and time
 // series per stage, per-frame marker residual as in the paper's Fig. 4, solver iterations per frame as
 // in Fig. 5, joint targets vs plant angles, performer vs robot per joint and the error CDF) and one
-// index.html showing them. The plots are drawn by tools/report_plots.py with python3-matplotlib.
+// index.html showing them, with a short clip of the robot beside the performer made by mimic-render
+// (when it and ffmpeg are there; the page says why otherwise). The plots are drawn by
+// tools/report_plots.py with python3-matplotlib.
 // --info only describes the recording (sessions, topics, counts, a truncated tail).
 #include <algorithm>
 #include <cmath>
@@ -17,6 +19,7 @@
 #include <optional>
 #include <sstream>
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -47,6 +50,9 @@ struct ReportConfig {
   std::string title;     ///< page title; empty: the recording's file name
   std::string model;     ///< performer model for the marker error; empty: the recording's mimic/model
   mimic::FidelityOptions fidelity;  ///< lag search of the fidelity figures
+  bool clip = true;      ///< a clip of the robot beside the performer (mimic-render)
+  double clip_seconds = 10;  ///< its length: the recording's first seconds
+  std::string render;    ///< mimic-render; empty: the one beside mimic-report, else on PATH
 
   void Validate() const {
     if (in.empty()) throw std::invalid_argument("--in: the recording is required");
@@ -420,6 +426,84 @@ std::vector<std::string> WriteFidelity(const ReportConfig& config, const mimic::
   return lines;
 }
 
+/// The full path of `program` on PATH, or "".
+std::string FindOnPath(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    if (!dir.empty() && ::access((dir + "/" + program).c_str(), X_OK) == 0) return dir + "/" + program;
+  }
+  return "";
+}
+
+/// Runs argv[0] with `args`, its output into `log`; its exit status (128 + signal when killed).
+int RunLogged(std::vector<std::string> args, const std::string& log) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("cannot start " + args[0]);
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+    }
+    execv(argv[0], argv.data());
+    std::perror(argv[0]);
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+/// The clip: mimic-render --recording (the plant beside the performer) of the recording's first
+/// --clip-seconds into out/clip.mp4, and out/clip.json saying what it shows or why there is none.
+/// Returns the line for the summary.
+std::string WriteClip(const ReportConfig& config) {
+  const std::string video = config.out + "/clip.mp4", log = config.out + "/clip.log";
+  std::filesystem::remove(video);
+  std::string reason, render = config.render;
+  if (!config.clip) {
+    reason = "not asked for (--clip=false)";
+  } else if (render.empty()) {
+    std::error_code ec;
+    const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+    const std::filesystem::path beside = self.parent_path() / "mimic-render";
+    render = !ec && ::access(beside.c_str(), X_OK) == 0 ? beside.string() : FindOnPath("mimic-render");
+    if (render.empty()) {
+      reason = "mimic-render is neither beside mimic-report nor on PATH (it is built where the EGL and OSMesa headers "
+               "are: libegl-dev, libosmesa6-dev)";
+    }
+  } else if (::access(render.c_str(), X_OK) != 0) {
+    reason = "--render " + render + ": not an executable";
+  }
+  if (reason.empty()) {
+    char seconds[32];
+    std::snprintf(seconds, sizeof(seconds), "%g", config.clip_seconds);
+    const int rc = RunLogged({render, "--recording", config.in, "--out", video, "--duration", seconds, "--preset", "veryfast"}, log);
+    if (rc != 0) {
+      // mimic-render's own message (its last line naming itself): what is missing and how to get it
+      std::ifstream in(log);
+      std::string last;
+      for (std::string line; std::getline(in, line);) {
+        if (line.rfind("mimic-render: ", 0) == 0) last = line.substr(14);
+      }
+      reason = "mimic-render failed (exit " + std::to_string(rc) + ")" + (last.empty() ? "" : ": " + last);
+    }
+  }
+  std::filesystem::remove(log);
+  std::ofstream json(config.out + "/clip.json");
+  if (!reason.empty()) {
+    json << "{\"available\": false, \"reason\": " << JsonString(reason) << "}\n";
+    return "no clip: " + reason;
+  }
+  json << "{\"available\": true, \"file\": \"clip.mp4\", \"seconds\": " << config.clip_seconds << "}\n";
+  return "clip.mp4: the recording's first " + std::to_string(static_cast<int>(std::ceil(config.clip_seconds))) +
+         " s, the plant beside the performer (mimic-render)";
+}
+
 int RunPlots(const ReportConfig& config, const std::string& out_dir) {
   std::vector<std::string> args = {config.python, config.script, "--dir", out_dir, "--joints", config.joints};
   if (!config.title.empty()) {
@@ -504,6 +588,7 @@ int Run(const ReportConfig& config) {
                 static_cast<unsigned long long>(c.ignored_bytes));
   }
   if (!config.plots) return 0;
+  std::printf("mimic-report: %s\n", WriteClip(config).c_str());
   const int rc = RunPlots(config, config.out);
   if (rc != 0) {
     std::cerr << "mimic-report: " << config.script << " failed (exit " << rc << ")\n";
@@ -521,7 +606,8 @@ int main(int argc, char** argv) {
                   "Turns a mimic-record recording into CSV tables, the fidelity figures (robot vs performer per "
                   "joint at lag 0 and the best lag, marker error of the robot's posture), PNG plots (latency CDF and "
                   "time series per stage, marker residual and solver iterations per frame, joint targets vs plant "
-                  "angles, performer vs robot, the error CDF) and an index.html; --info describes the recording.");
+                  "angles, performer vs robot, the error CDF) and an index.html with a clip of the robot beside the performer "
+                  "(mimic-render, when it and ffmpeg are there); --info describes the recording.");
   flags.String("in", &config.in, "recording written by mimic-record");
   flags.String("out", &config.out, "folder for the report (created)");
   flags.String("joints", &config.joints, "joints to plot, comma-separated DB names");
@@ -533,6 +619,9 @@ int main(int argc, char** argv) {
   flags.String("model", &config.model,
                "performer model for the marker error of the robot's posture (default: the recording's mimic/model)");
   flags.Double("lag-max", &config.fidelity.lag_max, "fidelity: the largest lag searched, s", 0, 10);
+  flags.Bool("clip", &config.clip, "a video clip on the page: the plant beside the performer, by mimic-render (--clip=false: none)");
+  flags.Double("clip-seconds", &config.clip_seconds, "the clip's length: the recording's first seconds", 0.5, 600);
+  flags.String("render", &config.render, "mimic-render for the clip (default: the one beside mimic-report, else on PATH)");
   try {
     if (flags.Parse(argc, argv) == mn::Flags::kHelp) return 0;
     config.Validate();

@@ -15,7 +15,8 @@ Reads REPORT_DIR/{markers,body_pose,joint_command,plant_state,latency}.csv and s
                       and at the best lag, the RMS against the lag, and the CDF of the marker error of the
                       robot's posture (from fidelity.json, fidelity_lag.csv, fidelity_cdf.csv: mimic-report)
   index.html          the figures, with tables of the recording, the fidelity figures, the latency
-                      percentiles and the solver
+                      percentiles and the solver, and the clip mimic-report made (clip.json: clip.mp4, the
+                      plant beside the performer, or why there is none)
 A plot whose topic is not in the recording is left out and the page says so.
 Needs Debian's python3-matplotlib (and python3-numpy, which it depends on); run with /usr/bin/python3.
 """
@@ -474,6 +475,16 @@ def main():
                   "earlier).</p>", table(rows, ["", ""]),
                   table(joint_rows, ["joint (worst first)", "RMS lag 0, deg", "max lag 0, deg", "RMS best lag, deg",
                                      "max best lag, deg"])]
+    clip_path = os.path.join(d, "clip.json")
+    clip = json.load(open(clip_path)) if os.path.exists(clip_path) else {"available": False, "reason": "no clip.json"}
+    parts.append("<h2>Clip: the robot beside the performer</h2>")
+    if clip.get("available"):
+        parts.append(f"<figure><video src='{html.escape(clip['file'])}' controls loop muted autoplay playsinline "
+                     "style='max-width:100%'></video><figcaption>The recording's first "
+                     f"{clip['seconds']:g} s: DB at the plant's measured angles (right) beside DB at the performer's "
+                     "(mimic/body_pose, left, orange), on the recording's clock (mimic-render)</figcaption></figure>")
+    else:
+        parts.append(f"<p><em>No clip: {html.escape(clip.get('reason', ''))}.</em></p>")
     parts += ["<h2>Sessions</h2>", table(sessions, ["#", "started", "host", "domain", "command"]),
               "<h2>Topics</h2>", table(topics, ["topic", "type", "samples", "gaps in seq", "CSV"])]
     if lat_rows:

@@ -12,6 +12,7 @@
 namespace {
 
 constexpr const char* kUsage = R"(usage: mimic-synth --out DIR [--dance-seconds S] [--rom-seconds S] [--rate HZ]
+       mimic-synth --help
 
 Writes the synthetic performer (DB's structure scaled to a 1.74 m person, 46 markers) and its
 trials into DIR:

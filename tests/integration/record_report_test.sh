@@ -6,7 +6,8 @@
 #      whole record, and says how many bytes it ignored;
 #   2. --append cuts the partial record off and adds a second session;
 #   3. the report writes the CSV tables, every plot and an index.html that shows them, with the
-#      samples of both sessions;
+#      samples of both sessions, and a clip of the plant beside the performer (mimic-render, where it is
+#      built and ffmpeg is installed: H.264, its frames) or, without mimic-render, why there is none;
 #   4. the report's fidelity figures (robot vs performer at lag 0 and at the best lag, the marker error
 #      of the robot's posture) are in its summary, its page and fidelity.json, agree with mimic-fidelity
 #      on the same recording, and with the RMS recomputed here from the report's own CSV tables
@@ -89,7 +90,7 @@ echo "ok: --append cut the partial record and added a session"
 stop_pipeline
 
 # 3. the report
-"$bin/mimic-report" --in "$rec" --out "$work/report" --joints l_elbow,r_knee >"$work/report.log" 2>&1 ||
+"$bin/mimic-report" --in "$rec" --out "$work/report" --joints l_elbow,r_knee --clip-seconds 3 >"$work/report.log" 2>&1 ||
   fail "mimic-report: $(cat "$work/report.log")"
 cat "$work/report.log"
 page="$work/report/index.html"
@@ -123,6 +124,31 @@ assert "position_l_elbow" in plant[0] and "reference_r_knee" in plant[0], "joint
 print(f"tables: {len(lat)} latency records, {len(plant)} plant states")
 EOF
 echo "ok: report with every plot and the page"
+
+# the clip: mimic-render's video of the plant beside the performer, shown on the page; or the page
+# says why there is none
+if [ -x "$bin/mimic-render" ] && command -v ffmpeg >/dev/null && command -v ffprobe >/dev/null; then
+  clip="$work/report/clip.mp4"
+  [ -s "$clip" ] || fail "no clip.mp4 (mimic-render and ffmpeg are here): $(grep 'clip' "$work/report.log")"
+  probe="$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=codec_name,width,height,nb_read_frames \
+    -of csv=p=0 "$clip")"
+  [ "$probe" = "h264,640,480,91" ] || fail "clip.mp4: codec, size, frames '$probe', expected h264,640,480,91 (3 s at 30 fps)"
+  grep -q "<video src='clip.mp4'" "$page" || fail "index.html does not show clip.mp4"
+  grep -q "mimic-report: clip.mp4: the recording's first 3 s" "$work/report.log" || fail "the summary does not name the clip"
+  echo "ok: clip.mp4 ($probe) on the page"
+else
+  grep -q "No clip: " "$page" || fail "no mimic-render or ffmpeg here, and the page does not say why there is no clip"
+  echo "ok: no mimic-render or ffmpeg here: the page says why there is no clip"
+fi
+# without mimic-render: no clip, and the page and the summary say why
+"$bin/mimic-report" --in "$rec" --out "$work/report-noclip" --render "$work/none/mimic-render" >"$work/noclip.log" 2>&1 ||
+  fail "mimic-report without mimic-render: $(cat "$work/noclip.log")"
+grep -q "mimic-report: no clip: --render $work/none/mimic-render: not an executable" "$work/noclip.log" ||
+  fail "the summary does not say why there is no clip: $(cat "$work/noclip.log")"
+grep -q "No clip: --render $work/none/mimic-render: not an executable" "$work/report-noclip/index.html" ||
+  fail "the page does not say why there is no clip"
+[ -e "$work/report-noclip/clip.mp4" ] && fail "a clip.mp4 without mimic-render"
+echo "ok: without mimic-render the page says why there is no clip"
 
 # 4. the fidelity figures
 grep -q "mimic-report: fidelity: lag 0: RMS [0-9.]* deg, max [0-9.]* deg" "$work/report.log" ||

@@ -67,6 +67,7 @@ void Usage(FILE* out) {
                "                    exit 3 if they did not come in time\n"
                "  --duration S      exit after S seconds\n"
                "  --ros2-names      ROS 2 names: topics rt/mimic/..., types mimic_msgs::msg::dds_::<Name>_\n"
+               "  -h, --help        this text\n"
                "Network: Cyclone reads its configuration from $CYCLONEDDS_URI (see cyclonedds-loopback.xml).\n");
 }
 
