@@ -27,6 +27,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -140,6 +141,8 @@ class GlContext {
   }
   /// "EGL" or "OSMesa".
   virtual const char* backend() const = 0;
+  /// Which of the backend's displays gave the context ("" when it has one only).
+  virtual std::string where() const { return ""; }
   /// A GL function of the context (glReadPixels, ...); nullptr when there is none.
   virtual void* Proc(const char* name) const = 0;
 
@@ -259,6 +262,7 @@ class EglGl : public GlContext {
     terminate_(display_);
   }
   const char* backend() const override { return "EGL"; }
+  std::string where() const override { return where_; }
   void* Proc(const char* name) const override { return get_proc_(name); }
 
  private:
@@ -315,8 +319,10 @@ class EglGl : public GlContext {
     display_ = display;
     surface_ = surface;
     ctx_ = ctx;
+    where_ = what;
   }
 
+  std::string where_;  // "device N" or "surfaceless platform"
   EGLDisplay display_ = EGL_NO_DISPLAY;
   EGLSurface surface_ = EGL_NO_SURFACE;
   EGLContext ctx_ = EGL_NO_CONTEXT;
@@ -498,7 +504,10 @@ class VideoWriter {
     g_ffmpeg_pid = pid_;
     fd_ = fds[1];
     for (auto& s : slots_) s.resize(frame_bytes_);
-    thread_ = std::thread([this] { WriteFrames(); });
+    thread_ = std::thread([this] {
+      pthread_setname_np(pthread_self(), "frame-writer");
+      WriteFrames();
+    });
   }
 
   ~VideoWriter() {
@@ -723,7 +732,7 @@ class DbRenderer {
     }
     const GLubyte* renderer = get_string(GL_RENDERER);
     const GLubyte* version = get_string(GL_VERSION);
-    gl_name_ = g_gl_backend + ", " + (renderer ? reinterpret_cast<const char*>(renderer) : "?") + ", OpenGL " +
+    gl_name_ = g_gl_backend + (gl_->where().empty() ? "" : " (" + gl_->where() + ")") + ", " + (renderer ? reinterpret_cast<const char*>(renderer) : "?") + ", OpenGL " +
                (version ? reinterpret_cast<const char*>(version) : "?");
     std::fprintf(stderr, "GL: %s%s\n", gl_name_.c_str(), g_gl_tried.empty() ? "" : (" (" + g_gl_tried + ")").c_str());
     gl_pixel_store_(GL_PACK_ALIGNMENT, 1);
@@ -1000,6 +1009,33 @@ struct Timing {
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 };
 
+/// CPU seconds of this process's live threads by name (/proc/self/task: the main thread
+/// "mimic-render", the rasteriser's "llvmpipe-N", the "frame-writer").
+std::map<std::string, double> ThreadCpuSeconds() {
+  std::map<std::string, double> cpu;
+  const double tick = static_cast<double>(::sysconf(_SC_CLK_TCK));
+  std::error_code ec;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    std::ifstream comm_file(task.path() / "comm"), stat_file(task.path() / "stat");
+    std::string comm, stat;
+    std::getline(comm_file, comm);
+    std::getline(stat_file, stat);
+    // after the ")" closing the name: state, then fields 4..; utime and stime are fields 14 and 15
+    const size_t close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream fields(stat.substr(close + 2));
+    std::string field;
+    double utime = 0, stime = 0;
+    for (int k = 3; k <= 15 && fields >> field; ++k) {
+      if (k == 14) utime = std::atof(field.c_str());
+      if (k == 15) stime = std::atof(field.c_str());
+    }
+    const std::string group = comm.rfind("llvmpipe", 0) == 0 ? "llvmpipe" : comm;
+    cpu[group] += (utime + stime) / tick;
+  }
+  return cpu;
+}
+
 void PrintSummary(const std::string& out, int frames, int width, int height, double fps, const std::string& gl,
                   const std::string& preset, const Timing& t) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t.start).count();
@@ -1012,9 +1048,15 @@ void PrintSummary(const std::string& out, int frames, int width, int height, dou
               "with encoding: %.1f frames/s\n",
               render > 0 ? frames / render : 0.0, ms * render, ms * s.scene, ms * s.draw, ms * s.raster, ms * s.read,
               total > 0 ? frames / total : 0.0);
-  std::printf("  CPU per frame: %.2f ms rendering (GL's threads included), %.2f ms encoding (ffmpeg, x264 %s); "
+  std::string threads;
+  for (const auto& [name, seconds] : ThreadCpuSeconds()) {
+    char part[96];
+    std::snprintf(part, sizeof(part), "%s%s %.2f", threads.empty() ? "" : ", ", name.c_str(), ms * seconds);
+    threads += part;
+  }
+  std::printf("  CPU per frame: %.2f ms rendering (by thread, from the start: %s), %.2f ms encoding (ffmpeg, x264 %s); "
               "%.2f ms per frame waiting for the encoder; GL: %s\n",
-              ms * cpu, ms * encoder_cpu, preset.c_str(), ms * s.wait, gl.c_str());
+              ms * cpu, threads.c_str(), ms * encoder_cpu, preset.c_str(), ms * s.wait, gl.c_str());
 }
 
 // ---------------------------------------------------------------------------------------------

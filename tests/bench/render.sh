@@ -2,10 +2,12 @@
 # Render benchmark (issue 16): frames per second of mimic-render at 640x480 on the bundled synthetic
 # dance. Converts the dance once (mimic-convert, kept in $MIMIC_BENCH_CACHE, default
 # BUILD/bench/render, made again when the trial or mimic-convert is newer), then renders SECONDS of
-# it (default 20) at 60 fps: the overlay layout as it is by default, with shadows, with 4x
-# multisampling, and side by side.
-# For each it prints mimic-render's figures: the render rate (scene, GL through OSMesa and the pixel
-# read-back, per frame) and the overall rate with the H.264 encoding by ffmpeg beside it.
+# it (default 20) at 60 fps: the overlay layout as it is by default (GL chosen by --backend auto),
+# through each backend (EGL, OSMesa), with shadows, with 4x multisampling, and side by side.
+# For each it prints mimic-render's figures: the render rate (the scene, GL's draw calls, the
+# rasterisation and the pixel read-back, per frame), the overall rate with the H.264 encoding by
+# ffmpeg beside it, the CPU time per frame of the render and of ffmpeg, and the load average before
+# the run (the rates are wall-clock: on a loaded host the CPU times say more).
 #
 #   tests/bench/render.sh [SECONDS]          (tools/mimic bench render [SECONDS])
 set -uo pipefail
@@ -37,10 +39,12 @@ status=0
 run() {
   local name="$1"
   shift
-  local out
+  local out load
+  load="$(cut -d' ' -f1 /proc/loadavg)"
   if out="$("$bin/mimic-render" --model "$data/performer.yaml" --trial "$data/dance.c3d:1-$last" --joints "$joints" \
       --out "$work/$name.mp4" --fps 60 --width 640 --height 480 "$@" 2>&1)"; then
-    printf '  %-22s %s\n' "$name" "$(grep -E '^  render:' <<< "$out" | sed 's/^  //')"
+    printf '  %-22s load %s; %s\n' "$name" "$load" "$(grep -E '^  render:' <<< "$out" | sed 's/^  //')"
+    printf '  %-22s %s\n' "" "$(grep -E '^  CPU per frame:' <<< "$out" | sed 's/^  //')"
   else
     echo "  $name: failed"
     sed 's/^/    /' <<< "$out"
@@ -48,6 +52,8 @@ run() {
   fi
 }
 run overlay
+run overlay-egl --backend egl
+run overlay-osmesa --backend osmesa
 run overlay-shadows --shadows
 run overlay-4-samples --samples 4
 run side --layout side
