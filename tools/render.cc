@@ -1050,6 +1050,7 @@ void PrintSummary(const std::string& out, int frames, int width, int height, dou
               total > 0 ? frames / total : 0.0);
   std::string threads;
   for (const auto& [name, seconds] : ThreadCpuSeconds()) {
+    if (ms * seconds < 0.005) continue;  // idle helpers (Mesa's disk cache)
     char part[96];
     std::snprintf(part, sizeof(part), "%s%s %.2f", threads.empty() ? "" : ", ", name.c_str(), ms * seconds);
     threads += part;
