@@ -30,7 +30,8 @@ LimiterCore::LimiterCore(const KinematicModel& db, const LimiterCoreConfig& conf
       limiter_(db, config.limiter),
       angles_(static_cast<size_t>(db.num_joints()), 0.0),
       fk_from_(db),
-      fk_to_(db) {
+      fk_to_(db),
+      fk_now_(db) {
   config_.Validate();
   if (db.num_joints() > static_cast<int>(msg::MAX_JOINTS)) {
     throw std::invalid_argument("LimiterCore: the model has more joints than JointCommand holds");
@@ -49,7 +50,8 @@ LimiterCore::LimiterCore(const KinematicModel& db, const LimiterCoreConfig& conf
   trial_.assign(n, 0.0);
   zero_velocity_.assign(n, 0.0);
   start_ = goal_ = sample_q_ = sample_qd_ = sample_qdd_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
-  previous_goal_ = previous_step_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  previous_goal_ = stream_ = stream_step_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  previous_stream_ = earlier_stream_ = previous_stream_step_ = previous_goal_;
   transition_period_ns_ = SecondsToNs(config_.limiter.nominal_period);
   if (config_.transitions) planner_ = std::make_unique<TransitionPlanner>(db, config_.planner);
   if (config_.collision_guard) {
@@ -139,10 +141,11 @@ bool LimiterCore::HandlePose(const msg::BodyPose& pose, int64_t now_ns, msg::Joi
       for (size_t j = 0; j < angles_.size(); ++j) {
         const Joint& jt = db_.joint(static_cast<int>(j));
         const auto i = static_cast<Eigen::Index>(j);
-        const double target = std::clamp(from_pose_[j] ? angles_[j] : 0.0, jt.lower, jt.upper);
-        previous_step_[i] = 0.0;
-        previous_goal_[i] = target;
+        stream_[i] = from_pose_[j] ? angles_[j] : 0.0;
+        stream_step_[i] = stream_[i] - previous_stream_[i];
+        previous_goal_[i] = std::clamp(stream_[i], jt.lower, jt.upper);
       }
+      ShiftStream(true);
       return false;
     }
     const bool discontinuous = restarted || gap || pose.status() == msg::POSE_REINITIALISED;
@@ -182,18 +185,28 @@ bool LimiterCore::NeedsTransition(const msg::BodyPose& pose, int64_t now_ns, boo
   for (size_t j = 0; j < n; ++j) {
     const Joint& jt = db_.joint(static_cast<int>(j));
     const auto i = static_cast<Eigen::Index>(j);
-    const double target = std::clamp(from_pose_[j] ? angles_[j] : 0.0, jt.lower, jt.upper);
+    const double stream = from_pose_[j] ? angles_[j] : 0.0;
+    const double target = std::clamp(stream, jt.lower, jt.upper);
     start_[i] = std::clamp(q[j], jt.lower, jt.upper);
     goal_[i] = target;
+    stream_[i] = stream;
+    // DB's target moves far in one pose...
     const double step = target - previous_goal_[i];
     const bool large = std::abs(step) > config_.jump_tolerance &&
                        std::abs(step) > jt.velocity * config_.limiter.nominal_period;
-    // fast motion builds its speed over frames; a jump comes out of nowhere
-    const bool sudden = std::abs(step - previous_step_[i]) > config_.jump_tolerance;
+    // ...and the performer's own angle did not build that speed over the frames before (judged on
+    // the stream as it comes: DB's limits would flatten its steps and make a swing out of a limit
+    // look sudden)
+    const double stream_step = stream - previous_stream_[i];
+    const bool sudden = std::abs(stream_step - previous_stream_step_[i]) > config_.jump_tolerance;
     if (large && (discontinuous || sudden)) jump = true;
-    previous_step_[i] = had_pose_ ? step : 0.0;
+    stream_step_[i] = had_pose_ ? stream_step : 0.0;
   }
-  // and the posture jumps: some link moves more than jump_distance (in B, the torso's frame)
+  // and the posture jumps: some link of DB moves more than jump_distance (in B, the torso's frame);
+  // unless the stream says it is discontinuous, out of nowhere too: the link's displacement differs
+  // from its displacement at the previous pose by more than jump_distance (a link of the performer
+  // keeps its velocity from frame to frame; near the shoulder's lock a fast arm swing turns into
+  // sudden angle steps, its links do not)
   if (jump && had_pose_) {
     const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
     UpdateKinematics(db_, zero, zero, previous_goal_, fk_from_);
@@ -206,13 +219,34 @@ bool LimiterCore::NeedsTransition(const msg::BodyPose& pose, int64_t now_ns, boo
     if (moved <= config_.jump_distance) {
       jump = false;
       ++jumps_in_place_;
+    } else if (!discontinuous) {
+      UpdateKinematics(db_, zero, zero, earlier_stream_, fk_from_);
+      UpdateKinematics(db_, zero, zero, previous_stream_, fk_to_);
+      UpdateKinematics(db_, zero, zero, stream_, fk_now_);
+      double change = 0.0;
+      for (int l = 0; l < db_.num_links(); ++l) {
+        const Eigen::Vector3d o = db_.link(l).X_B_link0.translation();
+        const Eigen::Vector3d p0 = fk_from_.E[l] * o, p1 = fk_to_.E[l] * o, p2 = fk_now_.E[l] * o;
+        change = std::max(change, ((p2 - p1) - (p1 - p0)).norm());
+      }
+      if (change <= config_.jump_distance) {
+        jump = false;
+        ++fast_steps_;
+      }
     }
   }
   const bool had_pose = had_pose_;
   previous_goal_ = goal_;
+  ShiftStream(had_pose);
   if (!had_pose) return true;  // the first pose
   if (now_ns - last_pose_ns_ > SecondsToNs(config_.transition_after)) return true;  // after a hold
   return jump;
+}
+
+void LimiterCore::ShiftStream(bool had_pose) {
+  earlier_stream_ = had_pose ? previous_stream_ : stream_;
+  previous_stream_ = stream_;
+  previous_stream_step_ = stream_step_;
 }
 
 LimiterCore::Started LimiterCore::StartTransition(const msg::BodyPose& pose, int64_t now_ns, msg::JointCommand& out) {
@@ -378,7 +412,8 @@ std::string LimiterCore::Summary(const std::string& name) const {
   if (planner_) {
     s += ", " + std::to_string(transitions_) + " transitions (" + std::to_string(transition_commands_) +
          " commands, " + std::to_string(transition_failures_) + " failed plans, " + std::to_string(jumps_in_place_) +
-         " joint jumps with the posture in place)";
+         " joint jumps with the posture in place, " + std::to_string(fast_steps_) +
+         " with its speed built over the poses before)";
   }
   std::string per_joint;
   for (int j = 0; j < db_.num_joints(); ++j) {

@@ -41,15 +41,20 @@
 ///     (COMMAND_HOLDING), logs the planner's message (at most once a second) and plans again at the
 ///     next pose; when an end of the request is itself in contact, the pose is tracked through the
 ///     rate limits instead.
-/// A jump is a discontinuity of the stream, not fast motion: some joint's target moves more than
-/// `jump_tolerance` rad and more than its velocity limit allows in one nominal period from one pose
-/// to the next, and either the stream itself says so (a re-initialised pose, a restarted upstream,
-/// a capture gap longer than the timeout) or that joint's step comes out of nowhere: it differs from
-/// the joint's previous step by more than `jump_tolerance` too; and the posture itself jumps: some
-/// link of DB moves more than `jump_distance` (forward kinematics of the two targets). A fast
-/// stroke, which builds its speed over frames, is tracked through the rate limits; so is a flip of
-/// the angles at the shoulder's singularity (flex and rot turning about the same line, the arm in
-/// place), which the IK may make and which no planned path would help.
+/// A jump is a discontinuity of the stream, not fast motion: some joint's target (clamped into DB's
+/// limits) moves more than `jump_tolerance` rad and more than its velocity limit allows in one
+/// nominal period from one pose to the next, and either the stream itself says so (a re-initialised
+/// pose, a restarted upstream, a capture gap longer than the timeout) or that joint's step comes out
+/// of nowhere: in the stream as it comes (not clamped, so that a swing out of a limit is not taken
+/// for a sudden start) it differs from the joint's previous step by more than `jump_tolerance` too;
+/// and the posture itself jumps: some link of DB moves more than `jump_distance` (forward kinematics
+/// of the two targets) and, unless the stream says it is discontinuous, some link's displacement
+/// differs from its displacement at the pose before by more than `jump_distance` (a second
+/// difference: a performer's limb keeps its velocity from frame to frame). A fast stroke, which
+/// builds its speed over frames, is tracked through the rate limits; so is a fast arm swing near the
+/// shoulder's singularity, whose angles step suddenly while its links do not, and a flip of the
+/// angles there (flex and rot turning about the same line, the arm in place), which the IK may make
+/// and which no planned path would help.
 ///
 /// Nothing in a tracking or held step allocates (tests/nodes/limiter_allocation_test.cc); planning a
 /// transition does.
@@ -146,6 +151,10 @@ class LimiterCore {
   /// Steps of the stream beyond the jump tolerance that moved no link more than jump_distance (e.g.
   /// a flip at the shoulder's singularity): tracked, not planned.
   uint64_t jumps_in_place() const { return jumps_in_place_; }
+  /// Steps of the stream beyond the jump tolerance that moved DB's posture far but no link's
+  /// displacement changed by more than jump_distance from the pose before (fast motion, e.g. an arm
+  /// swinging near the shoulder's lock): tracked, not planned.
+  uint64_t fast_steps() const { return fast_steps_; }
   bool transitioning() const { return transitioning_; }
   /// Commands the collision guard changed (chains braked), and of them those still in contact after
   /// every joint braked.
@@ -163,6 +172,8 @@ class LimiterCore {
   bool HandlePose(const mimic_msgs::msg::BodyPose& pose, int64_t now_ns, mimic_msgs::msg::JointCommand& out);
   /// Whether the pose in angles_ should be reached by a transition (sets start_, goal_).
   bool NeedsTransition(const mimic_msgs::msg::BodyPose& pose, int64_t now_ns, bool discontinuous);
+  /// The stream's history moves on by one pose (stream_ and stream_step_ are this pose's).
+  void ShiftStream(bool had_pose);
   Started StartTransition(const mimic_msgs::msg::BodyPose& pose, int64_t now_ns, mimic_msgs::msg::JointCommand& out);
   void PlayTransition(int64_t now_ns, mimic_msgs::msg::JointCommand& out);
   /// The self-collision guard on the limiter's newest command (file comment).
@@ -199,8 +210,11 @@ class LimiterCore {
   // transitions
   std::unique_ptr<TransitionPlanner> planner_;
   Eigen::VectorXd start_, goal_, sample_q_, sample_qd_, sample_qdd_;
-  Eigen::VectorXd previous_goal_, previous_step_;  // the stream's last target and step (clamped)
-  KinematicsWorkspace fk_from_, fk_to_;            // the jump test's forward kinematics
+  Eigen::VectorXd previous_goal_;                  // the stream's last target (clamped)
+  // the stream as it comes (not clamped): this pose's angles and step, the previous two poses'
+  // angles and the previous step
+  Eigen::VectorXd stream_, stream_step_, previous_stream_, earlier_stream_, previous_stream_step_;
+  KinematicsWorkspace fk_from_, fk_to_, fk_now_;   // the jump test's forward kinematics
   std::vector<double> zero_velocity_;
   JointTrajectory trajectory_;
   bool transitioning_ = false;
@@ -210,6 +224,7 @@ class LimiterCore {
   int64_t last_failure_log_ns_ = INT64_MIN;
   uint64_t transitions_ = 0, transition_failures_ = 0, transition_commands_ = 0, poses_during_transitions_ = 0;
   uint64_t jumps_in_place_ = 0;  // joint jumps that left the posture in place (no transition)
+  uint64_t fast_steps_ = 0;      // joint jumps whose links kept their speed (no transition)
 };
 
 }  // namespace mimic::nodes

@@ -49,6 +49,7 @@ struct Result {
   std::vector<double> joint_rms0, joint_rms_best, joint_max;
   long frames = 0, commanded = 0;
   uint64_t in_place = 0;
+  uint64_t fast_steps = 0;
   uint64_t transitions = 0, guard = 0, guard_unresolved = 0, out_of_order = 0, planned = 0, iterations = 0;
   long contacts = 0, performer_contacts = 0;
   double deepest = 0.0, performer_deepest = 0.0;
@@ -111,6 +112,7 @@ Result Evaluate(const mimic::KinematicModel& db, const mimic::JointClip& clip, m
   r.frames = frames;
   r.transitions = core.transitions();
   r.in_place = core.jumps_in_place();
+  r.fast_steps = core.fast_steps();
   r.guard = core.guard_interventions();
   r.guard_unresolved = core.guard_unresolved();
   r.out_of_order = core.out_of_order();
@@ -302,11 +304,13 @@ int main(int argc, char** argv) {
                     r.joint_rms_best[i] * kDeg, r.joint_max[i] * kDeg);
       }
       std::printf("\n         step p50 %.1f us, p99 %.1f us, max %.1f us; planned steps %llu (%llu solver iterations); "
-                  "out of order %llu; deepest contact %.1f mm (performer %.1f mm); guard unresolved %llu; joint jumps in place %llu\n",
+                  "out of order %llu; deepest contact %.1f mm (performer %.1f mm); guard unresolved %llu; joint jumps in place %llu, "
+                  "with the links' speed kept %llu\n",
                   r.step_p50, r.step_p99, r.step_max, static_cast<unsigned long long>(r.planned),
                   static_cast<unsigned long long>(r.iterations),
                   static_cast<unsigned long long>(r.out_of_order), -r.deepest * 1e3, -r.performer_deepest * 1e3,
-                  static_cast<unsigned long long>(r.guard_unresolved), static_cast<unsigned long long>(r.in_place));
+                  static_cast<unsigned long long>(r.guard_unresolved), static_cast<unsigned long long>(r.in_place),
+                  static_cast<unsigned long long>(r.fast_steps));
       std::fflush(stdout);
     }
   } catch (const std::exception& e) {

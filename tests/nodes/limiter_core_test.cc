@@ -291,6 +291,93 @@ TEST_F(LimiterCoreTest, FastMotionIsTrackedAJumpIsPlanned) {
   }
 }
 
+// A fast swing out of DB's range: the performer's shoulder flex goes beyond DB's lower limit and
+// comes back at 0.3 rad per frame, its speed built over frames. DB's clamped target stands still at
+// the limit and then leaves it in one step of 0.3 rad: fast motion all the same, tracked (HDM05
+// HDM_bd_05-01_01_120 made two transitions of this out of one take).
+TEST_F(LimiterCoreTest, AFastSwingOutOfDbsRangeIsTrackedNotPlanned) {
+  LimiterCoreConfig config = Config();
+  config.transitions = true;
+  config.start_from_plant = false;
+  const int flex = db_.JointIndex("r_shoulder_flex");
+  const double lower = db_.joint(flex).lower;
+  LimiterCore core(db_, config);
+  // the performer's angle: down at up to 0.3 rad per frame and back up at 0.3, then to rest; placed
+  // so that a sample of the way up lies 0.02 rad below DB's limit and the next 0.28 above it
+  std::vector<double> path;
+  double x = 0.0, v = 0.0;  // rad, rad per frame
+  for (int k = 0; k < 240; ++k) {
+    if (k >= 60 && k < 66) v -= 0.05;
+    if (k >= 68 && k < 80) v += 0.05;
+    if (k >= 84 && k < 90) v -= 0.05;
+    x += v;
+    path.push_back(x);
+  }
+  const double offset = lower - 0.02 - path[81];
+  std::vector<msg::BodyPose> store;
+  std::vector<double> q = Zero();
+  bool clamped_step = false;  // the premise: the clamped target leaves the limit in one large step
+  for (int k = 0; k < 240; ++k) {
+    q[flex] = path[k] + offset;
+    const double step = k > 0 ? std::max(q[flex], lower) - std::max(path[k - 1] + offset, lower) : 0.0;
+    if (k > 0 && path[k - 1] + offset <= lower && step > config.jump_tolerance) clamped_step = true;
+    store.push_back(Pose(static_cast<uint64_t>(k), q, kStartNs + k * kPeriodNs));
+  }
+  ASSERT_TRUE(clamped_step);
+  std::vector<const msg::BodyPose*> poses;
+  for (const msg::BodyPose& p : store) poses.push_back(&p);
+  const std::vector<msg::JointCommand> all = Run(core, poses);
+  EXPECT_EQ(core.transitions(), 1u) << "only the first pose's";
+  const msg::JointCommand* prev = nullptr;
+  for (const msg::JointCommand& c : all) {
+    ASSERT_TRUE(InsideLimits(c, prev));
+    prev = &c;
+  }
+  EXPECT_NEAR(all.back().position()[flex], std::max(q[flex], lower), 1e-6);
+}
+
+// Near the shoulder's lock (83 deg abduction) flex and rot turn the arm about nearly the same line:
+// a sudden opposite step of 0.3 rad in both moves the arm little, while the elbow swings the forearm
+// steadily by more than jump_distance per frame. The angles step out of nowhere, DB's links keep
+// their speed: tracked, counted as a fast step, not planned.
+TEST_F(LimiterCoreTest, SuddenAngleStepsNearTheShoulderLockWithSteadyLinksAreTracked) {
+  LimiterCoreConfig config = Config();
+  config.transitions = true;
+  config.start_from_plant = false;
+  const int flex = db_.JointIndex("l_shoulder_flex"), abd = db_.JointIndex("l_shoulder_abd");
+  const int rot = db_.JointIndex("l_shoulder_rot"), elbow = db_.JointIndex("l_elbow");
+  LimiterCore core(db_, config);
+  std::vector<msg::BodyPose> store;
+  std::vector<double> q = Zero();
+  q[abd] = 1.45;
+  q[flex] = 0.6;
+  q[rot] = -0.3;
+  q[elbow] = 0.2;
+  double v = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    if (k >= 40 && k < 48) v += 0.02;  // the elbow up to 0.16 rad per frame (20 rad/s: a strike)
+    if (k >= 48 + 6 && k < 48 + 14) v -= 0.02;
+    q[elbow] += v;
+    if (k == 50) {  // the singular step, in the middle of the swing
+      q[flex] += 0.3;
+      q[rot] -= 0.3;
+    }
+    store.push_back(Pose(static_cast<uint64_t>(k), q, kStartNs + k * kPeriodNs));
+  }
+  std::vector<const msg::BodyPose*> poses;
+  for (const msg::BodyPose& p : store) poses.push_back(&p);
+  const std::vector<msg::JointCommand> all = Run(core, poses);
+  EXPECT_EQ(core.transitions(), 1u) << "only the first pose's";
+  EXPECT_EQ(core.fast_steps(), 1u) << "the singular step, among a swing that moved DB's forearm far";
+  const msg::JointCommand* prev = nullptr;
+  for (const msg::JointCommand& c : all) {
+    ASSERT_TRUE(InsideLimits(c, prev));
+    prev = &c;
+  }
+  EXPECT_NEAR(all.back().position()[flex], q[flex], 1e-6);
+  EXPECT_NEAR(all.back().position()[rot], q[rot], 1e-6);
+}
+
 // The first pose, arms raised, is reached from DB's zero along a collision-free path (commands
 // COMMAND_TRANSITION at the nominal period), then tracking resumes.
 TEST_F(LimiterCoreTest, FirstPoseWithArmsRaisedIsReachedAlongACollisionFreePath) {
