@@ -271,6 +271,7 @@ struct DashboardView {
     Summary iterations, residual_median_m, solve_ns;
     uint64_t reinitialisations = 0, held = 0, failed = 0;
     uint64_t frames_skipped = 0;  ///< BodyPose.frames_dropped of the newest pose
+    uint64_t flips = 0;           ///< BodyPose.flips of the newest pose (the ik's, cumulative)
     uint32_t markers_used = 0;
   } ik;
 
@@ -386,6 +387,7 @@ class DashboardModel {
     if (p.status() != msg::POSE_FAILED) residual_.Add(rx_ns, p.residual_median());
     solve_.Add(rx_ns, static_cast<double>(p.solve_ns()));
     frames_skipped_ = p.frames_dropped();
+    flips_ = p.flips();
     markers_used_ = p.markers_used();
     if (p.status() != msg::POSE_FAILED && p.num_joints() == joint_names_.size() && !joint_names_.empty()) {
       PoseForFidelity(p);
@@ -527,6 +529,7 @@ class DashboardModel {
     v.ik.held = held_;
     v.ik.failed = failed_;
     v.ik.frames_skipped = frames_skipped_;
+    v.ik.flips = flips_;
     v.ik.markers_used = markers_used_;
 
     v.limiter.valid = limiter_valid_;
@@ -644,7 +647,7 @@ class DashboardModel {
 
   bool ik_valid_ = false;
   TimedWindow iterations_, residual_, solve_;
-  uint64_t reinitialisations_ = 0, held_ = 0, failed_ = 0, frames_skipped_ = 0;
+  uint64_t reinitialisations_ = 0, held_ = 0, failed_ = 0, frames_skipped_ = 0, flips_ = 0;
   uint32_t markers_used_ = 0;
 
   bool limiter_valid_ = false;

@@ -164,7 +164,7 @@ inline std::vector<std::string> RenderScreen(const DashboardView& v, const Rende
 
   const auto& ik = v.ik;
   lines.push_back(Fmt("ik       iterations p50 %s max %s | residual median p50 %s mm max %s mm | solve p50 %s ms | "
-                      "reinit %s held %s failed %s | skipped %s | markers %s",
+                      "reinit %s held %s failed %s flips %s | skipped %s | markers %s",
                       Num(ik.iterations.valid, ik.iterations.p50, 1, 0).c_str(),
                       Num(ik.iterations.valid, ik.iterations.max, 1, 0).c_str(),
                       Num(ik.residual_median_m.valid, ik.residual_median_m.p50 * 1e3, 1, 2).c_str(),
@@ -172,7 +172,7 @@ inline std::vector<std::string> RenderScreen(const DashboardView& v, const Rende
                       Num(ik.solve_ns.valid, ik.solve_ns.p50 * 1e-6, 1, 3).c_str(),
                       ik.valid ? Count(ik.reinitialisations, 1).c_str() : "--",
                       ik.valid ? Count(ik.held, 1).c_str() : "--", ik.valid ? Count(ik.failed, 1).c_str() : "--",
-                      ik.valid ? Count(ik.frames_skipped, 1).c_str() : "--",
+                      ik.valid ? Count(ik.flips, 1).c_str() : "--", ik.valid ? Count(ik.frames_skipped, 1).c_str() : "--",
                       v.markers_valid && ik.valid ? Fmt("%u/%u", ik.markers_used, v.markers_total).c_str() : "--"));
   const auto& lim = v.limiter;
   lines.push_back(Fmt("limiter  %s | saturations %s | saturated now %s%s | hold commands %s | transition commands %s",
@@ -224,9 +224,9 @@ inline std::string SummaryLine(const DashboardView& v) {
   const auto& e2e = v.stages[static_cast<int>(Stage::kEndToEnd)].ns;
   line += Fmt(" | e2e ms p50 %s p99 %s max %s", Num(e2e.valid, e2e.p50 * 1e-6, 1, 3).c_str(),
               Num(e2e.valid, e2e.p99 * 1e-6, 1, 3).c_str(), Num(e2e.valid, e2e.max * 1e-6, 1, 3).c_str());
-  line += Fmt(" | ik it %s res %s mm reinit %llu", Num(v.ik.iterations.valid, v.ik.iterations.p50, 1, 0).c_str(),
+  line += Fmt(" | ik it %s res %s mm reinit %llu flips %llu", Num(v.ik.iterations.valid, v.ik.iterations.p50, 1, 0).c_str(),
               Num(v.ik.residual_median_m.valid, v.ik.residual_median_m.p50 * 1e3, 1, 2).c_str(),
-              static_cast<unsigned long long>(v.ik.reinitialisations));
+              static_cast<unsigned long long>(v.ik.reinitialisations), static_cast<unsigned long long>(v.ik.flips));
   line += Fmt(" | limiter %s sat %llu", v.limiter.valid ? CommandStatusText(v.limiter.status) : "--",
               static_cast<unsigned long long>(v.limiter.saturations));
   line += Fmt(" | plant err %s deg miss %llu",

@@ -118,6 +118,7 @@ class DashboardModelTest : public ::testing::Test {
       p.residual_median(0.002);
       p.solve_ns(kMs);
       p.status(seq == first_seq ? msg::POSE_REINITIALISED : msg::POSE_OK);
+      p.flips(seq / 100);  // the ik's cumulative count: one flip every 100 poses
       p.markers_used(3);
       p.stamps(Stamps(t, kMs));
       p.stamps().limiter_done_ns(0);
@@ -174,6 +175,7 @@ TEST_F(DashboardModelTest, RatesLatenciesAndCountersOfASteadyPipeline) {
     EXPECT_EQ(stage.history.size(), 3u);  // the seconds 100, 101, 102 are closed
   }
   EXPECT_EQ(v.ik.reinitialisations, 1u);
+  EXPECT_EQ(v.ik.flips, 2u);  // of the newest pose, seq 299
   EXPECT_EQ(v.ik.iterations.p50, 7);
   EXPECT_DOUBLE_EQ(v.ik.residual_median_m.p50, 0.002);
   EXPECT_EQ(v.limiter.saturations, 40u + 299u);
