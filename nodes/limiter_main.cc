@@ -34,6 +34,10 @@ int main(int argc, char** argv) {
   flags.Double("preview", &config.limiter.preview,
                "s of look-ahead: the command is for the pose this long before the newest, made with the poses\n"
                "after it known (more faithful, this much later); 0 = live, no added delay", 0.0, 1.0);
+  flags.Double("horizon", &config.limiter.horizon,
+               "s over which the tracker plans its way around DB's limits (nearest the performer); 0 = the plain\n"
+               "braking tracker, which passes a stream already inside DB's limits and braking envelope unchanged\n"
+               "(mimic-feasible --from-rest --braking)", 0.0, 1.0);
   flags.Bool("collision-guard", &config.collision_guard,
              "keep the commanded posture out of self-contact (brake the chains that would touch)");
   flags.Double("collision-margin", &config.collision_margin, "m of clearance the collision guard keeps", 0.0, 0.05);
@@ -47,10 +51,10 @@ int main(int argc, char** argv) {
     const KinematicModel db = KinematicModel::Db();
     LimiterNode node(db, config);
     std::printf("%s: domain %d, transport %s, timeout %.3f s, wrists %s, eyes %s, transitions %s, preview %.3f s, "
-                "collision guard %s\n",
+                "horizon %.3f s, collision guard %s\n",
                 name.c_str(), config.node.dds.domain, config.node.dds.transport.c_str(), config.limiter.timeout,
                 wrists.c_str(), eyes.c_str(), config.transitions ? "on" : "off", config.limiter.preview,
-                config.collision_guard ? "on" : "off");
+                config.limiter.horizon, config.collision_guard ? "on" : "off");
     std::fflush(stdout);
     node.Run();
     std::printf("%s\n", node.Summary().c_str());
