@@ -1,6 +1,6 @@
 #pragma once
 /// Typed DDS writers and readers over the topics of topics.h, with their QoS from the topic's XML
-/// profiles and the status a node reports: matches, missed deadlines, liveliness, lost samples.
+/// profiles (those of the participant's transport: WriterProfile, ReaderProfile) and the status a node reports: matches, missed deadlines, liveliness, lost samples.
 ///
 ///   Participant participant(options);
 ///   Writer<JointCommandTopic> commands(participant);
@@ -25,6 +25,7 @@
 #include "nodes/clock.h"
 #include "nodes/participant.h"
 #include "nodes/stop_signal.h"
+#include "nodes/topics.h"
 
 namespace mimic::nodes {
 
@@ -36,11 +37,10 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
 
   /// Throws DdsError naming the topic and profile when the writer cannot be created.
   explicit Writer(Participant& participant) : participant_(participant) {
-    writer_ = participant.publisher()->create_datawriter_with_profile(participant.topic<T>(), T::kWriterProfile,
-                                                                      this);
+    const char* profile = WriterProfile<T>(participant.options().transport);
+    writer_ = participant.publisher()->create_datawriter_with_profile(participant.topic<T>(), profile, this);
     if (!writer_) {
-      throw DdsError(std::string("topic ") + T::kName + ": cannot create a writer with profile '" +
-                     T::kWriterProfile + "'");
+      throw DdsError(std::string("topic ") + T::kName + ": cannot create a writer with profile '" + profile + "'");
     }
   }
   ~Writer() override {
@@ -104,11 +104,10 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
 
   /// Throws DdsError naming the topic and profile when the reader cannot be created.
   Reader(Participant& participant, Handler handler) : participant_(participant), handler_(std::move(handler)) {
-    reader_ = participant.subscriber()->create_datareader_with_profile(participant.topic<T>(), T::kReaderProfile,
-                                                                       this);
+    const char* profile = ReaderProfile<T>(participant.options().transport);
+    reader_ = participant.subscriber()->create_datareader_with_profile(participant.topic<T>(), profile, this);
     if (!reader_) {
-      throw DdsError(std::string("topic ") + T::kName + ": cannot create a reader with profile '" +
-                     T::kReaderProfile + "'");
+      throw DdsError(std::string("topic ") + T::kName + ": cannot create a reader with profile '" + profile + "'");
     }
   }
   ~Reader() override {

@@ -2,6 +2,7 @@
 // absolute deadlines, as mimic/markers; publishes the performer model on mimic/model. With
 // --joints FILE it plays a joint trajectory CSV (mimic-convert, mimic-concat) as mimic/body_pose
 // instead, for the limiter and the plant without the ik (nodes/joint_playback.h).
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -183,7 +184,14 @@ int main(int argc, char** argv) {
                 config.trial.c_str(), core.num_markers(), core.frame_rate() * config.speed, config.system.c_str(),
                 core.timing().marker_frequency, static_cast<long long>(core.frames_per_pass()));
     std::fflush(stdout);
-    markers.WaitForMatch(1, mn::MonotonicNs() + mn::SecondsToNs(wait_s));
+    const int64_t wait_until_ns = mn::MonotonicNs() + mn::SecondsToNs(wait_s);
+    markers.WaitForMatch(1, wait_until_ns);
+    // and until the subscribers have the model (reliable): then they have discovered this participant's
+    // writers too, and the first frames are not lost to discovery (which takes longer on a lossy network)
+    if (markers.matched() > 0) {
+      const double left_s = std::max<double>(0.0, static_cast<double>(wait_until_ns - mn::MonotonicNs()) * 1e-9);
+      model_writer.get()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(left_s));
+    }
 
     // frame k is due at its capture instant plus the collection latency
     auto frame = std::make_unique<mimic_msgs::msg::MarkerFrame>();

@@ -67,8 +67,9 @@
       </rtps>
     </participant>
 
-    <!-- Streams (mimic/markers, mimic/body_pose, mimic/joint_command, mimic/plant_state):
-         best effort, keep last 1 (newest wins, never a queue), deadline and liveliness as above. -->
+    <!-- Streams (mimic/markers, mimic/body_pose, mimic/joint_command on one host, and
+         mimic/plant_state everywhere): best effort, keep last 1 (newest wins, never a queue),
+         deadline and liveliness as above. -->
     <data_writer profile_name="mimic.stream.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -101,6 +102,62 @@
         </liveliness>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- The chain's hops across hosts (mimic/markers, mimic/body_pose, mimic/joint_command on the
+         UDP participant; on one host they use mimic.stream.*, since shared memory loses nothing):
+         reliable, keep last 1. Newest still wins: the writer keeps only its newest sample, so a
+         write never waits, and a sample a newer one has replaced is not repaired (the reader gets
+         a GAP and takes the newer one). A sample lost on the way is resent at once: a heartbeat
+         follows each unacknowledged sample within 1 ms, the reader answers it and the writer
+         repairs without delay (Fast DDS's defaults: 3 s, 5 ms and 5 ms), well inside a frame
+         period (10 ms at 96 Hz). Deadline and liveliness as the streams. -->
+    <data_writer profile_name="mimic.chain.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>0</sec><nanosec>0</nanosec></max_blocking_time>
+        </reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>100000000</nanosec></period></deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period>
+        </liveliness>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <times>
+        <initialHeartbeatDelay><sec>0</sec><nanosec>1000000</nanosec></initialHeartbeatDelay>
+        <heartbeatPeriod><sec>0</sec><nanosec>1000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+        <nackSupressionDuration><sec>0</sec><nanosec>0</nanosec></nackSupressionDuration>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="mimic.chain.reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>0</sec><nanosec>100000000</nanosec></period></deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>
+        </liveliness>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <times>
+        <initialAcknackDelay><sec>0</sec><nanosec>0</nanosec></initialAcknackDelay>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+      </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 

@@ -105,10 +105,12 @@ for h in "${hosts[@]}"; do peers+=("${addr[$h]}"); done
 qos="$work/mimic_qos.xml"
 /usr/bin/python3 "$root/tools/qos_with_peers.py" "$root/nodes/qos/mimic_qos.xml" "$qos" "${peers[@]}" || exit 1
 
-# on HOST: CMD... with the run's QoS and a private /dev/shm (as on a separate machine)
+# on HOST: CMD... with the run's QoS and a private /dev/shm (as on a separate machine); run in the
+# background (`on HOST CMD &`): it replaces its subshell, so $! is the command's own pid and a signal
+# to it reaches the command (the launcher then stops its nodes, which print their totals)
 on() {
   local h=$1; shift
-  ip netns exec "$tag-$h" unshare -m --propagation private bash -c \
+  exec ip netns exec "$tag-$h" unshare -m --propagation private bash -c \
     'mount -t tmpfs -o size=1g tmpfs /dev/shm && exec env MIMIC_QOS_FILE="$0" "$@"' "$qos" "$@"
 }
 
@@ -142,6 +144,15 @@ published="$(sed -n 's/^mimic-replayer: published \([0-9]*\) frames.*/\1/p' "$wo
   { cat "$work/report.out"; echo "multihost: mimic-report failed" >&2; exit 1; }
 grep -h "stopped\|died\|restarted\|Error" "$work"/*.out 2>/dev/null | head -5
 grep -h "^mimic-plant: [0-9]* ticks" "$work/robot/plant.log" | tail -n 1
+# per hop: what each node took from its upstream (the nodes' totals, printed as they stop)
+ik_poses="$(sed -n 's/^mimic-ik: \([0-9]*\) poses, \([0-9]*\) frames dropped.*/\1 \2/p' "$work/ik/ik.log" | tail -n 1)"
+lim="$(sed -n 's/^mimic-limiter: \([0-9]*\) commands ([0-9]* held), \([0-9]*\) poses dropped.*/\1 \2/p' "$work/limiter/limiter.log" | tail -n 1)"
+plant="$(sed -n 's/^mimic-plant: .* ticks, .* missed deadlines, \([0-9]*\) commands (\([0-9]*\) lost.*/\1 \2/p' "$work/robot/plant.log" | tail -n 1)"
+read -r poses frames_dropped <<<"${ik_poses:-- -}"
+read -r commands poses_dropped <<<"${lim:-- -}"
+read -r received commands_lost <<<"${plant:-- -}"
+echo "multihost: per hop: markers ${published:-?} published, ik solved ${poses} (${frames_dropped} frames missed: lost or overwritten);" \
+  "body poses ${poses}, limiter missed ${poses_dropped}; joint commands ${commands}, plant received ${received} (${commands_lost} lost)"
 /usr/bin/python3 - "$work/report/latency.csv" "${published:-0}" "${#hosts[@]}" "$loss" <<'PY'
 import csv, sys
 path, published, hosts, loss = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]

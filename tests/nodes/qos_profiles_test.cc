@@ -85,6 +85,41 @@ TEST(QosProfiles, StreamsAreBestEffortKeepLastOneWithDeadlineAndLiveliness) {
   }
 }
 
+TEST(QosProfiles, AcrossHostsTheChainIsReliableKeepLastOneRepairedAtOnce) {
+  Participant p({"udp", kDomain + 2, "", "qos-test"});
+  // the hops: reliable over UDP, with the deadline and liveliness of the streams
+  for (const char* profile : {WriterProfile<MarkersTopic>("udp"), WriterProfile<BodyPoseTopic>("udp"),
+                              WriterProfile<JointCommandTopic>("udp")}) {
+    const dds::DataWriterQos w = WriterQos(p, profile);
+    EXPECT_EQ(w.reliability().kind, dds::RELIABLE_RELIABILITY_QOS) << profile;
+    EXPECT_EQ(Ns(w.reliability().max_blocking_time), 0) << profile;  // a write never waits
+    EXPECT_EQ(w.history().kind, dds::KEEP_LAST_HISTORY_QOS);          // newest wins, never a queue
+    EXPECT_EQ(w.history().depth, 1);
+    EXPECT_EQ(w.durability().kind, dds::VOLATILE_DURABILITY_QOS);
+    EXPECT_EQ(Ns(w.deadline().period), kDeadlineNs);
+    EXPECT_EQ(Ns(w.liveliness().lease_duration), kLeaseNs);
+    // a lost sample is repaired well inside a frame period (10 ms at 96 Hz)
+    const auto& times = w.reliable_writer_qos().times;
+    EXPECT_LE(Ns(times.heartbeatPeriod), 1'000'000);
+    EXPECT_LE(Ns(times.initialHeartbeatDelay), 1'000'000);
+    EXPECT_EQ(Ns(times.nackResponseDelay), 0);
+  }
+  for (const char* profile : {ReaderProfile<MarkersTopic>("udp"), ReaderProfile<BodyPoseTopic>("udp"),
+                              ReaderProfile<JointCommandTopic>("udp")}) {
+    const dds::DataReaderQos r = ReaderQos(p, profile);
+    EXPECT_EQ(r.reliability().kind, dds::RELIABLE_RELIABILITY_QOS) << profile;
+    EXPECT_EQ(r.history().kind, dds::KEEP_LAST_HISTORY_QOS);
+    EXPECT_EQ(r.history().depth, 1);
+    EXPECT_EQ(Ns(r.deadline().period), kDeadlineNs);
+    EXPECT_EQ(Ns(r.reliable_reader_qos().times.heartbeatResponseDelay), 0) << profile;
+  }
+  // the plant's state stays best effort (420 Hz, nobody waits for one), and one host keeps streams
+  EXPECT_EQ(WriterQos(p, WriterProfile<PlantStateTopic>("udp")).reliability().kind, dds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(ReaderQos(p, ReaderProfile<PlantStateTopic>("udp")).reliability().kind, dds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_STREQ(WriterProfile<MarkersTopic>("shm"), MarkersTopic::kWriterProfile);
+  EXPECT_STREQ(ReaderProfile<JointCommandTopic>("shm"), JointCommandTopic::kReaderProfile);
+}
+
 TEST(QosProfiles, LatencyIsReliableKeepLastNAndModelIsTransientLocal) {
   Participant p({"shm", kDomain + 1, "", "qos-test"});
   const dds::DataWriterQos lw = WriterQos(p, LatencyTopic::kWriterProfile);
