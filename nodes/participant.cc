@@ -1,15 +1,108 @@
 #include "nodes/participant.h"
 #include "core/resources/resource_path.h"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+
+#include <condition_variable>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <set>
+#include <thread>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastrtps/utils/IPLocator.h>
+
+#include "nodes/clock.h"
+#include "nodes/peer_watch.h"
 
 namespace mimic::nodes {
+
+/// PeerWatchCore on a participant: its discoveries from Fast DDS's listener thread, its check on a
+/// thread of its own that sleeps until the check is due; the findings go to stderr.
+class PeerWatcher : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  PeerWatcher(std::string name, PeerWatchCore core) : name_(std::move(name)), core_(std::move(core)) {
+    for (const std::string& m : core_.StartMessages()) Say(m);
+    thread_ = std::thread([this] { Run(); });
+  }
+  ~PeerWatcher() override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    using eprosima::fastrtps::rtps::IPLocator;
+    if (info.status != ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) return;
+    std::vector<PeerAddress> locators;
+    for (const auto& l : info.info.metatraffic_locators.unicast) {
+      if (l.kind == LOCATOR_KIND_UDPv4) locators.push_back({IPLocator::toIPv4string(l), l.port});
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const std::string& m : core_.OnDiscovered(info.info.m_participantName.to_string(), locators, MonotonicNs())) {
+      Say(m);
+    }
+  }
+
+ private:
+  void Run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!stop_) {
+      const int64_t due = core_.next_check_ns();
+      if (due == INT64_MAX) {
+        wake_.wait(lock, [this] { return stop_; });
+        break;
+      }
+      const int64_t now = MonotonicNs();
+      if (now < due) {
+        wake_.wait_for(lock, std::chrono::nanoseconds(due - now));
+        continue;
+      }
+      for (const std::string& m : core_.Check(now)) Say(m);
+    }
+  }
+  void Say(const std::string& m) const {
+    std::fprintf(stderr, "%s: %s\n", name_.c_str(), m.c_str());
+    std::fflush(stderr);
+  }
+
+  std::string name_;
+  PeerWatchCore core_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+namespace {
+
+// this host's IPv4 addresses
+std::vector<std::string> LocalIpv4Addresses() {
+  std::vector<std::string> out;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return out;
+  for (ifaddrs* a = list; a; a = a->ifa_next) {
+    if (!a->ifa_addr || a->ifa_addr->sa_family != AF_INET) continue;
+    char buf[INET_ADDRSTRLEN];
+    const auto* in = reinterpret_cast<const sockaddr_in*>(a->ifa_addr);
+    if (inet_ntop(AF_INET, &in->sin_addr, buf, sizeof buf)) out.emplace_back(buf);
+  }
+  freeifaddrs(list);
+  return out;
+}
+
+}  // namespace
 
 using eprosima::fastdds::dds::DomainParticipantFactory;
 using eprosima::fastdds::dds::DomainParticipantQos;
@@ -72,8 +165,19 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
     throw DdsError(file + ": no participant profile '" + profile + "'");
   }
   qos.name(options.name);  // a label for DDS tools, not a QoS policy
-  participant_ = factory->create_participant(static_cast<eprosima::fastdds::dds::DomainId_t>(options.domain), qos);
+  // initial peers (discovery without multicast): watched, so that silence is explained
+  std::vector<PeerAddress> peers;
+  for (const auto& l : qos.wire_protocol().builtin.initialPeersList) {
+    if (l.kind == LOCATOR_KIND_UDPv4) peers.push_back({eprosima::fastrtps::rtps::IPLocator::toIPv4string(l), l.port});
+  }
+  if (!peers.empty()) {
+    peer_watcher_ = std::make_unique<PeerWatcher>(
+        options.name, PeerWatchCore(std::move(peers), options.domain, LocalIpv4Addresses(), MonotonicNs()));
+  }
+  participant_ = factory->create_participant(static_cast<eprosima::fastdds::dds::DomainId_t>(options.domain), qos,
+                                             peer_watcher_.get(), eprosima::fastdds::dds::StatusMask::none());
   if (!participant_) {
+    peer_watcher_.reset();
     throw DdsError("profile '" + profile + "' of " + file + ": cannot create a participant on domain " +
                    std::to_string(options.domain));
   }

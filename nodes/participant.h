@@ -3,6 +3,7 @@
 /// publisher, one subscriber and the topics of topics.h.
 
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -57,10 +58,15 @@ struct ParticipantOptions {
   TopicNaming naming = TopicNaming::kFromEnvironment;  ///< topic and type names on the wire
 };
 
+class PeerWatcher;
+
 class Participant {
  public:
   /// Loads the QoS file, creates the participant from the transport's profile on `domain`, and its
-  /// publisher and subscriber. Throws DdsError naming what failed.
+  /// publisher and subscriber. Throws DdsError naming what failed. When the profile lists initial
+  /// peers (discovery without multicast), their discovery is watched (peer_watch.h): a peer port of
+  /// another domain is named at once on stderr, a peer at which no participant is discovered within
+  /// 5 s is named then, and so is a discovered participant of another domain.
   explicit Participant(const ParticipantOptions& options);
   /// Deletes every entity it contains (writers and readers must already be gone, see endpoint.h).
   ~Participant();
@@ -91,6 +97,7 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::unique_ptr<PeerWatcher> peer_watcher_;  // outlives participant_ (its listener)
 };
 
 }  // namespace mimic::nodes

@@ -23,7 +23,9 @@
 #   --loop              replay the trial in a loop (until Ctrl-C or --seconds)
 #   --transport T       shm (one host, default) or udp (across hosts)
 #   --peers LIST        with udp: discover by unicast to these hosts (comma-separated IPv4[:PORT], e.g.
-#                       every host of the set) instead of multicast; writes the run's QoS file
+#                       every host of the set) instead of multicast; writes the run's QoS file. Each
+#                       node names a peer at which no participant is discovered within 5 s, and a
+#                       peer port or participant of another domain (shown here also with --quiet)
 #   --domain N          DDS domain id (default 0)
 #   --run-dir DIR       where the logs go (default runs/YYYYmmdd-HHMMSS)
 #   --build-dir DIR     where the executables are (default build)
@@ -261,6 +263,16 @@ elif [ $quiet -eq 0 ]; then
   tail -q -n +1 -F "${logs[@]}" --pid=$$ 2>/dev/null | sed -u 's/^/  /' &
   tail_pid=$!
 fi
+if [ -n "$peers" ] && { [ $quiet -eq 1 ] || [ -n "$dash_pid" ]; }; then
+  # what the nodes find about the --peers (nodes/peer_watch.h) is said here too: a peer with no
+  # participant after 5 s, a domain mismatch, a late discovery
+  peer_logs=()
+  for r in "${started[@]}"; do peer_logs+=("$run_dir/$r.log"); done
+  tail -q -n +1 -F "${peer_logs[@]}" --pid=$$ 2>/dev/null |
+    grep --line-buffered -E ": (no participant discovered at|peer .*: (domain mismatch|port)|participant '.*' (at .*: domain mismatch|discovered at))" |
+    sed -u 's/^/launch: /' >&2 &
+  peer_tail_pid=$!
+fi
 
 # The run ends when the replayer ends by itself (the trial is over), the plant dies, a node dies once
 # too often (or at all with --no-respawn), the user quits the dashboard, or on Ctrl-C.
@@ -324,5 +336,6 @@ stop_all
 collect
 clean_shm
 [ -n "${tail_pid:-}" ] && kill "$tail_pid" 2>/dev/null
+[ -n "${peer_tail_pid:-}" ] && kill "$peer_tail_pid" 2>/dev/null
 echo "launch: done (${ended:-all nodes stopped}), status $status, logs in $run_dir"
 exit $status

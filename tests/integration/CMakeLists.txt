@@ -25,7 +25,8 @@ set(shell_tests
   "record_report_test.sh|91|mimic-record,mimic-report,mimic-fidelity,mimic-plant,mimic-limiter,mimic-ik,mimic-replayer"
   "launch_test.sh|92|mimic-plant,mimic-limiter,mimic-ik,mimic-replayer,mimic-concat"
   "supervision_test.sh|93|mimic-plant,mimic-limiter,mimic-ik,mimic-replayer,mimic-record,mimic-report"
-  "multihost_test.sh|94|mimic-plant,mimic-limiter,mimic-ik,mimic-replayer,mimic-record,mimic-report")
+  "multihost_test.sh|94|mimic-plant,mimic-limiter,mimic-ik,mimic-replayer,mimic-record,mimic-report"
+  "peers_test.sh|95|mimic-record")
 foreach(entry ${shell_tests})
   string(REPLACE "|" ";" fields "${entry}")
   list(GET fields 0 script)
