@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "nodes/clock.h"
+#include "nodes/clock_responder.h"
 #include "nodes/endpoint.h"
 #include "nodes/flags.h"
 #include "nodes/ik_node.h"
@@ -64,6 +65,7 @@ int main(int argc, char** argv) {
       std::printf("mimic-ik: normal scheduling (%s)\n", rt.c_str());
     }
     mn::Participant participant(dds);
+    mn::ClockResponder clock_responder(participant);  // the dashboard's clock round trips
     mn::Writer<mn::BodyPoseTopic> poses(participant);
     mn::Reader<mn::ModelTopic> model_reader(participant, [&](const msg::PerformerModel& m, int64_t) { models->Put(m); });
     mn::Reader<mn::MarkersTopic> marker_reader(participant, [&](const msg::MarkerFrame& f, int64_t) { frames->Put(f); });

@@ -9,6 +9,7 @@ LimiterNode::LimiterNode(const KinematicModel& db, const LimiterNodeConfig& conf
     : config_(config),
       core_(db, config),
       participant_(config.node.dds),
+      clock_responder_(participant_),
       writer_(participant_),
       pose_reader_(participant_, [this](const msg::BodyPose& p, int64_t) { poses_.Put(p); }),
       plant_reader_(participant_, [this](const msg::PlantState& s, int64_t) {

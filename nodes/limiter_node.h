@@ -12,6 +12,7 @@
 #include <string>
 
 #include "core/kinematics/kinematic_model.h"
+#include "nodes/clock_responder.h"
 #include "nodes/endpoint.h"
 #include "nodes/limiter_core.h"
 #include "nodes/newest_slot.h"
@@ -60,6 +61,7 @@ class LimiterNode {
   NewestSlot<msg::PlantState> plant_states_;
   std::atomic<bool> wants_plant_state_{true};  // the plant-state callback stops handing over then
   Participant participant_;
+  ClockResponder clock_responder_;  // the dashboard's clock round trips (clock_responder.h)
   Writer<JointCommandTopic> writer_;
   Reader<BodyPoseTopic> pose_reader_;
   Reader<PlantStateTopic> plant_reader_;

@@ -26,6 +26,7 @@ PlantNode::PlantNode(const KinematicModel& db, const PlantNodeConfig& config)
       core_(db, config.plant, clock_),
       scheduler_(clock_, kPlantRateHz),
       participant_(config.node.dds),
+      clock_responder_(participant_),
       command_reader_(participant_,
                       [this](const msg::JointCommand& c, int64_t receive_ns) {
                         incoming_.Push(PlantCommand{c, receive_ns});

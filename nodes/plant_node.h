@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "core/kinematics/kinematic_model.h"
+#include "nodes/clock_responder.h"
 #include "nodes/endpoint.h"
 #include "nodes/handover_queue.h"
 #include "nodes/node_options.h"
@@ -76,6 +77,7 @@ class PlantNode {
   HandoverQueue<msg::LatencyRecord, 512> records_out_;
   HandoverQueue<msg::PlantState, 512> states_out_;
   Participant participant_;
+  ClockResponder clock_responder_;  // the dashboard's clock round trips (clock_responder.h)
   Reader<JointCommandTopic> command_reader_;
   Writer<PlantStateTopic> state_writer_;
   Writer<LatencyTopic> latency_writer_;

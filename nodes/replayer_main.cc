@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "nodes/clock.h"
+#include "nodes/clock_responder.h"
 #include "nodes/endpoint.h"
 #include "nodes/flags.h"
 #include "nodes/joint_playback.h"
@@ -70,6 +71,7 @@ int PlayJoints(const mn::JointPlaybackConfig& config, const mn::ParticipantOptio
     std::printf("mimic-replayer: normal scheduling (%s)\n", rt.c_str());
   }
   mn::Participant participant(dds);
+  mn::ClockResponder clock_responder(participant);  // the dashboard's clock round trips
   mn::Writer<mn::BodyPoseTopic> poses(participant);
   std::printf("mimic-replayer: %s, joint playback of %d frames at %.2f Hz (%.2f s) after a %.2f s lead-in, as "
               "mimic/body_pose\n",
@@ -175,6 +177,7 @@ int main(int argc, char** argv) {
     }
     mn::ReplayerCore core(config);
     mn::Participant participant(dds);
+    mn::ClockResponder clock_responder(participant);  // the dashboard's clock round trips
     mn::Writer<mn::ModelTopic> model_writer(participant);
     mn::Writer<mn::MarkersTopic> markers(participant);
     auto model_msg = std::make_unique<mimic_msgs::msg::PerformerModel>();

@@ -18,6 +18,7 @@
 #include "core/fidelity/fidelity.h"
 #include "core/kinematics/kinematic_model.h"
 #include "nodes/clock.h"
+#include "nodes/clock_responder.h"
 #include "nodes/endpoint.h"
 #include "nodes/flags.h"
 #include "nodes/participant.h"
@@ -162,6 +163,22 @@ int Run(const DashboardConfig& config) {
   mn::Reader<mn::PlantStateTopic> plant(participant, [&](const auto& m, int64_t rx) { model.OnPlantState(m, rx); });
   mn::Reader<mn::LatencyTopic> latency(participant, [&](const auto& m, int64_t rx) { model.OnLatency(m, rx); });
   mn::Reader<mn::ModelTopic> performer(participant, [&](const auto& m, int64_t rx) { model.OnModel(m, rx); });
+  // a ping a second to every node; their pongs give the clock offsets (nodes/clock_probe.h)
+  const uint64_t requester = (static_cast<uint64_t>(getpid()) << 32) ^ static_cast<uint64_t>(mn::MonotonicNs());
+  mn::Writer<mn::ClockPingTopic> pings(participant);
+  mn::Reader<mn::ClockPongTopic> pongs(participant, [&](const mimic_msgs::msg::ClockProbe& p, int64_t rx) {
+    if (p.requester() == requester) model.OnClockPong(p, rx);
+  });
+  mimic_msgs::msg::ClockProbe ping;
+  ping.requester(requester);
+  int64_t next_ping_ns = 0;
+  auto maybe_ping = [&](int64_t now) {
+    if (now < next_ping_ns) return;
+    ping.seq(ping.seq() + 1);
+    ping.t1_ns(mn::MonotonicNs());
+    pings.Write(ping);
+    next_ping_ns = now + mn::kNsPerSecond;
+  };
   auto update_writers = [&] {
     model.SetWriters(mt::Stream::kMarkers, markers.alive_writers(), markers.matched());
     model.SetWriters(mt::Stream::kBodyPose, poses.alive_writers(), poses.matched());
@@ -184,6 +201,7 @@ int Run(const DashboardConfig& config) {
     while (!mn::StopRequested()) {
       const int64_t now = mn::MonotonicNs();
       if (now >= stop_ns) break;
+      maybe_ping(now);
       if (now >= next) {
         update_writers();
         std::printf("%s\n", mt::SummaryLine(model.Snapshot(now)).c_str());
@@ -202,6 +220,7 @@ int Run(const DashboardConfig& config) {
     const bool resized = g_resized.exchange(false);
     if (resized) std::tie(opts.cols, opts.rows) = Terminal::Size();
     const int64_t now = mn::MonotonicNs();
+    maybe_ping(now);
     if (resized || now >= next_ns) {
       update_writers();
       terminal.Draw(mt::RenderScreen(model.Snapshot(now), opts), resized);

@@ -17,6 +17,10 @@
 /// command (one plant state in kFidelityRobotEvery). And the body poses the limiter would reject, as seen on mimic/body_pose: a non-finite
 /// angle, a capture stamp not after the previous pose's, a jump (a compared joint moving more than
 /// kJumpTolerance from one pose to the next).
+/// Clocks (nodes/clock_probe.h): the pongs of the dashboard's pings give each node's clock offset
+/// from the dashboard's (the shortest of its recent round trips); a node whose offset exceeds
+/// kClockOffsetThresholdNs is flagged, and so is every latency stage whose two stamps come from nodes
+/// whose clocks differ by more than that (such a stage measures the clocks, not the pipeline).
 /// Header-only (tools/*.cc are each an executable).
 
 #include <algorithm>
@@ -25,6 +29,7 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -33,11 +38,13 @@
 
 #include "core/fidelity/live_fidelity.h"
 #include "idl/body_pose.h"
+#include "idl/clock_probe.h"
 #include "idl/joint_command.h"
 #include "idl/latency_record.h"
 #include "idl/marker_frame.h"
 #include "idl/performer_model.h"
 #include "idl/plant_state.h"
+#include "nodes/clock_probe.h"
 
 namespace mimic::tools {
 
@@ -255,6 +262,9 @@ struct DashboardView {
     const char* source = "";       ///< topic the values came from ("" when none)
     uint64_t negative = 0;         ///< negative durations seen from that source (clocks of different hosts)
     std::vector<double> history;   ///< per-second p99, ns, oldest first (NaN: none that second)
+    /// the clocks of the stage's two nodes differ by more than kClockOffsetThresholdNs (by this much,
+    /// ns, the later stamp's clock minus the earlier's); 0: not known to differ
+    int64_t clock_skew_ns = 0;
   };
   std::array<StageView, kNumStages> stages;
   double window_s = 0;
@@ -265,6 +275,16 @@ struct DashboardView {
     uint64_t restarts = 0;  ///< times it came back after being gone
   };
   std::array<NodeView, 4> nodes;  ///< replayer, ik, limiter, plant
+
+  /// A node's clock as the round trips show it, against the dashboard's.
+  struct ClockView {
+    std::string name;            ///< the responding participant's name (mimic-ik, ...)
+    int64_t offset_ns = 0;       ///< its clock minus the dashboard's
+    int64_t round_trip_ns = 0;   ///< of the round trip the offset comes from (uncertainty: half)
+    bool flagged = false;        ///< |offset| > kClockOffsetThresholdNs: its stamps are not comparable
+  };
+  std::vector<ClockView> clocks;  ///< by name
+  int64_t clock_threshold_ns = 0;
 
   struct IkView {
     bool valid = false;
@@ -343,6 +363,8 @@ class DashboardModel {
   static constexpr double kJumpTolerance = 0.25;
   /// Plant states compared for fidelity: one in this many.
   static constexpr uint64_t kFidelityRobotEvery = 4;
+  /// ns of clock offset from which a node's stamps are flagged (chrony on a LAN keeps well under it).
+  static constexpr int64_t kClockOffsetThresholdNs = 1'000'000;
 
   /// `window_s`: the sliding window of the latency, solver and fidelity statistics; `joint_names`:
   /// names of the joints in DB order (for saturated joints); `start_ns`: CLOCK_MONOTONIC at start;
@@ -437,6 +459,12 @@ class DashboardModel {
     model_seq_ = m.seq();
   }
 
+  /// A pong answering one of this dashboard's pings, arrived at `rx_ns` (nodes/clock_probe.h).
+  void OnClockPong(const msg::ClockProbe& p, int64_t rx_ns) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    clocks_[p.responder().to_string()].Add(nodes::ClockSampleOf(p, rx_ns));
+  }
+
   /// The writers of `stream` now: matched, and alive by DDS liveliness (Reader::alive_writers).
   void SetWriters(Stream stream, int alive, int matched) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -514,6 +542,25 @@ class DashboardModel {
       if (node_state_[i] == NodeState::kGone && state == NodeState::kAlive) ++node_restarts_[i];
       node_state_[i] = state;
       v.nodes[i] = {owners[i].first, state, node_restarts_[i]};
+    }
+
+    // clocks: each node's offset; a stage between two nodes whose clocks differ is flagged
+    v.clock_threshold_ns = kClockOffsetThresholdNs;
+    std::array<std::optional<int64_t>, 4> node_offset;  // replayer, ik, limiter, plant
+    for (const auto& [name, filter] : clocks_) {
+      const auto e = filter.Estimate();
+      if (!e) continue;
+      v.clocks.push_back({name, e->offset_ns, e->round_trip_ns, std::abs(e->offset_ns) > kClockOffsetThresholdNs});
+      const int node = NodeOfParticipant(name);
+      if (node >= 0) node_offset[static_cast<size_t>(node)] = e->offset_ns;
+    }
+    // the nodes that stamp each stage's two ends (stamps.idl): replayer 0, ik 1, limiter 2, plant 3
+    static constexpr std::array<std::pair<int, int>, kNumStages> kStageNodes = {
+        {{0, 0}, {0, 1}, {1, 1}, {1, 2}, {2, 3}, {3, 3}, {0, 3}}};
+    for (int st = 0; st < kNumStages; ++st) {
+      const auto& from = node_offset[static_cast<size_t>(kStageNodes[st].first)];
+      const auto& to = node_offset[static_cast<size_t>(kStageNodes[st].second)];
+      if (from && to && std::abs(*to - *from) > kClockOffsetThresholdNs) v.stages[st].clock_skew_ns = *to - *from;
     }
 
     v.ik.valid = ik_valid_;
@@ -605,6 +652,15 @@ class DashboardModel {
     if (fidelity_ && t != 0) fidelity_->AddPerformer(t, std::span<const double>(q, n));
   }
 
+  // the pipeline node a participant name belongs to (0 replayer, 1 ik, 2 limiter, 3 plant), -1 none
+  static int NodeOfParticipant(const std::string& name) {
+    static constexpr std::array<const char*, 4> kNames = {"mimic-replayer", "mimic-ik", "mimic-limiter", "mimic-plant"};
+    for (size_t i = 0; i < kNames.size(); ++i) {
+      if (name == kNames[i]) return static_cast<int>(i);
+    }
+    return -1;
+  }
+
   void Arrived(Stream stream, uint64_t seq, int64_t rx_ns) {
     StreamState& s = streams_[static_cast<int>(stream)];
     ++s.received;
@@ -638,6 +694,7 @@ class DashboardModel {
   std::array<std::array<TimedWindow, kNumStages>, 4> stage_windows_;   // [source][stage]
   std::array<std::array<SecondHistory, kNumStages>, 4> stage_history_;
   std::array<std::array<uint64_t, kNumStages>, 4> negative_{};  // negative durations [source][stage]
+  std::map<std::string, nodes::ClockOffsetFilter> clocks_;  // by responder name
   std::array<NodeState, 4> node_state_{};
   std::array<uint64_t, 4> node_restarts_{};
   std::vector<double> scratch_;

@@ -109,6 +109,21 @@ inline std::string FidelityLine(const DashboardView& v) {
              static_cast<long long>(l.compared));
 }
 
+/// The nodes' clock offsets from the dashboard's (round trips, nodes/clock_probe.h), those beyond the
+/// threshold flagged.
+inline std::string ClockLine(const DashboardView& v) {
+  using render_detail::Fmt;
+  std::string line = Fmt("clocks   offset from this host's (round trip), flagged beyond %.1f ms:",
+                         static_cast<double>(v.clock_threshold_ns) * 1e-6);
+  if (v.clocks.empty()) return line + " -- (no answer yet)";
+  for (const auto& c : v.clocks) {
+    std::string name = c.name.rfind("mimic-", 0) == 0 ? c.name.substr(6) : c.name;
+    line += Fmt(" %s %+.2f ms (rtt %.2f)%s", name.c_str(), static_cast<double>(c.offset_ns) * 1e-6,
+                static_cast<double>(c.round_trip_ns) * 1e-6, c.flagged ? " OFFSET: stamps not comparable" : "");
+  }
+  return line;
+}
+
 /// The dashboard screen: one string per row (no escapes, at most opts.cols columns, at most opts.rows).
 inline std::vector<std::string> RenderScreen(const DashboardView& v, const RenderOptions& opts) {
   using render_detail::Count;
@@ -158,6 +173,7 @@ inline std::vector<std::string> RenderScreen(const DashboardView& v, const Rende
     const size_t room = cols > DisplayWidth(line) + 1 ? cols - DisplayWidth(line) - 1 : 0;
     line += ok ? Sparkline(s.history, room, opts.ascii) : std::string("--");
     if (s.negative) line += Fmt("  %llu negative: clocks?", static_cast<unsigned long long>(s.negative));
+    if (s.clock_skew_ns) line += Fmt("  CLOCKS %+.1f ms apart", static_cast<double>(s.clock_skew_ns) * 1e-6);
     lines.push_back(line);
   }
   lines.push_back("");
@@ -200,6 +216,7 @@ inline std::vector<std::string> RenderScreen(const DashboardView& v, const Rende
                       ik.valid ? Count(v.bad_poses.non_finite, 1).c_str() : "--",
                       ik.valid ? Count(v.bad_poses.out_of_order, 1).c_str() : "--", DashboardModel::kJumpTolerance,
                       ik.valid ? Count(v.bad_poses.jumps, 1).c_str() : "--"));
+  lines.push_back(ClockLine(v));
 
   for (auto& l : lines) l = FitWidth(l, cols);
   if (lines.size() > static_cast<size_t>(std::max(opts.rows, 1))) lines.resize(static_cast<size_t>(opts.rows));
@@ -244,6 +261,13 @@ inline std::string SummaryLine(const DashboardView& v) {
               static_cast<unsigned long long>(v.bad_poses.jumps));
   line += " | nodes";
   for (const auto& n : v.nodes) line += Fmt(" %s:%s", n.name, NodeStateText(n.state));
+  int64_t largest = 0;
+  for (const auto& c : v.clocks) largest = std::max<int64_t>(largest, std::abs(c.offset_ns));
+  line += v.clocks.empty() ? std::string(" | clocks --")
+                           : Fmt(" | clocks %zu, largest offset %.2f ms", v.clocks.size(), static_cast<double>(largest) * 1e-6);
+  for (const auto& c : v.clocks) {
+    if (c.flagged) line += Fmt(" | CLOCK %s offset %+.1f ms", c.name.c_str(), static_cast<double>(c.offset_ns) * 1e-6);
+  }
   return line;
 }
 

@@ -185,6 +185,51 @@ TEST_F(DashboardModelTest, RatesLatenciesAndCountersOfASteadyPipeline) {
   for (const auto& n : v.nodes) EXPECT_EQ(n.state, NodeState::kAlive) << n.name;
 }
 
+TEST_F(DashboardModelTest, ANodeWhoseClockIsOffIsFlaggedWithTheStagesItStamps) {
+  AllAlive(1);
+  Feed(0, 100, kStart);
+  // round trips to each node (nodes/clock_probe.h), 0.2 ms each way; the plant's clock is 20 ms ahead
+  const std::array<std::pair<const char*, int64_t>, 4> nodes = {
+      {{"mimic-replayer", 0}, {"mimic-ik", 30'000}, {"mimic-limiter", -40'000}, {"mimic-plant", 20 * kMs}}};
+  int64_t t1 = kStart + 2 * kS;
+  for (int round = 0; round < 3; ++round, t1 += kS) {
+    for (const auto& [name, offset] : nodes) {
+      msg::ClockProbe ping;
+      ping.requester(1);
+      ping.seq(static_cast<uint64_t>(round));
+      ping.t1_ns(t1);
+      const int64_t arrive = t1 + 200'000;
+      msg::ClockProbe pong;
+      const int64_t responder_now = arrive + 10'000 + offset;  // the fake offset, injected
+      ASSERT_TRUE(nodes::AnswerPing(ping, arrive + offset, name, [&] { return responder_now; }, pong));
+      model.OnClockPong(pong, arrive + 10'000 + 200'000);
+    }
+  }
+  const DashboardView v = model.Snapshot(kStart + 6 * kS);
+  ASSERT_EQ(v.clocks.size(), 4u);
+  for (const auto& c : v.clocks) {
+    const bool plant = c.name == "mimic-plant";
+    EXPECT_EQ(c.flagged, plant) << c.name;
+    EXPECT_EQ(c.round_trip_ns, 400'000) << c.name;
+    if (plant) {
+      EXPECT_EQ(c.offset_ns, 20 * kMs);
+    }
+  }
+  // the stages that end on the plant's clock and start on another's measure the clocks
+  EXPECT_EQ(v.stages[static_cast<int>(Stage::kLimiterToPlant)].clock_skew_ns, 20 * kMs + 40'000);
+  EXPECT_EQ(v.stages[static_cast<int>(Stage::kEndToEnd)].clock_skew_ns, 20 * kMs);
+  EXPECT_EQ(v.stages[static_cast<int>(Stage::kReceiveToApply)].clock_skew_ns, 0);  // both on the plant
+  EXPECT_EQ(v.stages[static_cast<int>(Stage::kIkToLimiter)].clock_skew_ns, 0);     // 70 us apart: within
+  RenderOptions opts;
+  opts.cols = 200;
+  opts.rows = 60;
+  std::string screen;
+  for (const auto& line : RenderScreen(v, opts)) screen += line + "\n";
+  EXPECT_NE(screen.find("plant +20.00 ms (rtt 0.40) OFFSET"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("CLOCKS +20.0 ms apart"), std::string::npos) << screen;
+  EXPECT_NE(SummaryLine(v).find("CLOCK mimic-plant offset +20.0 ms"), std::string::npos) << SummaryLine(v);
+}
+
 TEST_F(DashboardModelTest, WithoutAPlantStagesComeFromUpstreamTopics) {
   AllAlive(1);
   Feed(0, 100, kStart, /*with_latency=*/false);
@@ -273,6 +318,12 @@ TEST_F(DashboardModelTest, ScreenHasNoEmptyFieldOnceEverythingArrivedAndFitsTheT
   model.OnModel(m, kStart);
   AllAlive(1);
   Feed(0, 300, kStart);
+  msg::ClockProbe pong;  // a node's answer to a clock ping
+  pong.t1_ns(kStart + kS);
+  pong.t2_ns(kStart + kS + 100'000);
+  pong.t3_ns(kStart + kS + 110'000);
+  pong.responder("mimic-plant");
+  model.OnClockPong(pong, kStart + kS + 210'000);
   RenderOptions opts;
   opts.cols = 200;
   opts.rows = 60;
