@@ -1,6 +1,6 @@
 #pragma once
 /// Typed DDS writers and readers over the topics of topics.h, with their QoS from the topic's XML
-/// profiles and the status a node reports: matches, missed deadlines, liveliness, lost samples.
+/// profiles (those of the participant's transport: WriterProfile, ReaderProfile) and the status a node reports: matches, missed deadlines, liveliness, lost samples.
 ///
 ///   Participant participant(options);
 ///   Writer<JointCommandTopic> commands(participant);
@@ -27,6 +27,7 @@
 #include "nodes/clock.h"
 #include "nodes/participant.h"
 #include "nodes/stop_signal.h"
+#include "nodes/topics.h"
 
 namespace mimic::nodes {
 
@@ -38,16 +39,16 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
 
   /// Throws DdsError naming the topic and profile when the writer cannot be created.
   explicit Writer(Participant& participant) : participant_(participant) {
+    const char* profile = WriterProfile<T>(participant.options().transport);
     eprosima::fastdds::dds::DataWriterQos qos;
-    if (participant.publisher()->get_datawriter_qos_from_profile(T::kWriterProfile, qos) !=
+    if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) !=
         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      throw DdsError(std::string("topic ") + T::kName + ": no writer profile '" + T::kWriterProfile + "'");
+      throw DdsError(std::string("topic ") + T::kName + ": no writer profile '" + profile + "'");
     }
     if (!participant.shares_memory()) qos.data_sharing().off();  // participant.h: shared_memory
     writer_ = participant.publisher()->create_datawriter(participant.topic<T>(), qos, this);
     if (!writer_) {
-      throw DdsError(std::string("topic ") + T::kName + ": cannot create a writer with profile '" +
-                     T::kWriterProfile + "'");
+      throw DdsError(std::string("topic ") + T::kName + ": cannot create a writer with profile '" + profile + "'");
     }
   }
   ~Writer() override {
@@ -111,16 +112,16 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
 
   /// Throws DdsError naming the topic and profile when the reader cannot be created.
   Reader(Participant& participant, Handler handler) : participant_(participant), handler_(std::move(handler)) {
+    const char* profile = ReaderProfile<T>(participant.options().transport);
     eprosima::fastdds::dds::DataReaderQos qos;
-    if (participant.subscriber()->get_datareader_qos_from_profile(T::kReaderProfile, qos) !=
+    if (participant.subscriber()->get_datareader_qos_from_profile(profile, qos) !=
         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      throw DdsError(std::string("topic ") + T::kName + ": no reader profile '" + T::kReaderProfile + "'");
+      throw DdsError(std::string("topic ") + T::kName + ": no reader profile '" + profile + "'");
     }
     if (!participant.shares_memory()) qos.data_sharing().off();  // participant.h: shared_memory
     reader_ = participant.subscriber()->create_datareader(participant.topic<T>(), qos, this);
     if (!reader_) {
-      throw DdsError(std::string("topic ") + T::kName + ": cannot create a reader with profile '" +
-                     T::kReaderProfile + "'");
+      throw DdsError(std::string("topic ") + T::kName + ": cannot create a reader with profile '" + profile + "'");
     }
   }
   ~Reader() override {
