@@ -95,15 +95,23 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
 };
 
 /// Reads samples of topic T (topics.h) with T's reader profile and passes each valid one, with the
-/// CLOCK_MONOTONIC time it was taken, to a handler on the Fast DDS thread.
+/// CLOCK_MONOTONIC time it was taken (and, for an InfoHandler, its SampleInfo: the writer's
+/// publication_handle), to a handler on the Fast DDS thread.
 template <class T>
 class Reader : private eprosima::fastdds::dds::DataReaderListener {
  public:
   using Msg = typename T::Msg;
   using Handler = std::function<void(const Msg&, int64_t receive_ns)>;
+  using InfoHandler =
+      std::function<void(const Msg&, int64_t receive_ns, const eprosima::fastdds::dds::SampleInfo& info)>;
 
   /// Throws DdsError naming the topic and profile when the reader cannot be created.
-  Reader(Participant& participant, Handler handler) : participant_(participant), handler_(std::move(handler)) {
+  Reader(Participant& participant, Handler handler)
+      : Reader(participant, InfoHandler([h = std::move(handler)](const Msg& m, int64_t rx,
+                                                                 const eprosima::fastdds::dds::SampleInfo&) {
+          h(m, rx);
+        })) {}
+  Reader(Participant& participant, InfoHandler handler) : participant_(participant), handler_(std::move(handler)) {
     reader_ = participant.subscriber()->create_datareader_with_profile(participant.topic<T>(), T::kReaderProfile,
                                                                        this);
     if (!reader_) {
@@ -152,7 +160,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     while (reader->take_next_sample(&sample_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       received_.fetch_add(1, std::memory_order_relaxed);
-      handler_(sample_, receive_ns);
+      handler_(sample_, receive_ns, info);
     }
   }
   void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
@@ -176,7 +184,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   }
 
   Participant& participant_;
-  Handler handler_;
+  InfoHandler handler_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::mutex sample_mutex_;
   Msg sample_;

@@ -16,6 +16,9 @@ void AddNodeFlags(Flags& flags, NodeOptions& options, const std::string& node) {
   flags.String("transport", &options.dds.transport,
                "shm: one host (shared memory); udp: across hosts (UDPv4)", {"shm", "udp"});
   flags.String("qos", &options.dds.qos_file, "QoS profiles file (unset: $MIMIC_QOS_FILE, else nodes/qos/mimic_qos.xml)");
+  flags.String("secure", &options.dds.security_dir,
+               "DDS Security: the directory of tools/security/make_certs.sh (CA, governance, this node's "
+               "certificate and permissions, by its participant name); unset: $MIMIC_SECURITY_DIR, else none");
   flags.Double("status-period", &options.status_period, "seconds between status lines, 0 for none", 0.0, 3600.0);
   flags.Double("duration", &options.duration, "stop after this many seconds, 0 to run until SIGINT/SIGTERM", 0.0,
                1e7);

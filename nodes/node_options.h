@@ -3,6 +3,7 @@
 ///   --domain N          DDS domain id (0-232; default 0; $MIMIC_DDS_DOMAIN if set)
 ///   --transport shm|udp one host (shared memory) or across hosts (UDPv4)
 ///   --qos FILE          QoS profiles (default $MIMIC_QOS_FILE or nodes/qos/mimic_qos.xml)
+///   --secure DIR        DDS Security with the files of DIR (default $MIMIC_SECURITY_DIR; none if unset)
 ///   --status-period S   seconds between status lines (0: none)
 ///   --duration S        stop by itself after S seconds (0: run until SIGINT/SIGTERM)
 

@@ -2,6 +2,7 @@
 #include "core/resources/resource_path.h"
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <set>
@@ -58,6 +59,40 @@ std::string DdsTypeName(const std::string& type, bool ros2_names) {
   return type.substr(0, last) + "::dds_::" + type.substr(last + 2) + "_";
 }
 
+std::string SecurityDir(const std::string& flag) {
+  if (!flag.empty()) return flag;
+  const char* env = std::getenv("MIMIC_SECURITY_DIR");
+  return env ? env : "";
+}
+
+std::vector<std::pair<std::string, std::string>> SecurityProperties(const std::string& dir,
+                                                                    const std::string& identity) {
+  // Fast DDS takes file:// URIs of absolute paths
+  const std::string root = std::filesystem::absolute(dir).lexically_normal().string();
+  const std::string ca = root + "/ca.cert.pem";
+  const std::string governance = root + "/governance.p7s";
+  const std::string cert = root + "/" + identity + "/cert.pem";
+  const std::string key = root + "/" + identity + "/key.pem";
+  const std::string permissions = root + "/" + identity + "/permissions.p7s";
+  for (const std::string& f : {ca, governance, cert, key, permissions}) {
+    if (!std::ifstream(f)) {
+      throw DdsError(f + ": cannot read this DDS Security file of '" + identity + "' (make it with " +
+                     "tools/security/make_certs.sh " + dir + " " + identity + ")");
+    }
+  }
+  const std::string pki = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string ac = "dds.sec.access.builtin.Access-Permissions.";
+  return {{"dds.sec.auth.plugin", "builtin.PKI-DH"},
+          {pki + "identity_ca", "file://" + ca},
+          {pki + "identity_certificate", "file://" + cert},
+          {pki + "private_key", "file://" + key},
+          {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+          {ac + "permissions_ca", "file://" + ca},
+          {ac + "governance", "file://" + governance},
+          {ac + "permissions", "file://" + permissions},
+          {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
+}
+
 Participant::Participant(const ParticipantOptions& options) : options_(options) {
   ros2_names_ = options.naming == TopicNaming::kRos2 ||
                 (options.naming == TopicNaming::kFromEnvironment && Ros2NamesFromEnvironment());
@@ -72,10 +107,20 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
     throw DdsError(file + ": no participant profile '" + profile + "'");
   }
   qos.name(options.name);  // a label for DDS tools, not a QoS policy
+  // DDS Security: the participant's identity is its name (participant.h)
+  security_dir_ = SecurityDir(options.security_dir);
+  if (!security_dir_.empty()) {
+    for (const auto& [name, value] : SecurityProperties(security_dir_, options.name)) {
+      qos.properties().properties().emplace_back(name, value);
+    }
+  }
   participant_ = factory->create_participant(static_cast<eprosima::fastdds::dds::DomainId_t>(options.domain), qos);
   if (!participant_) {
     throw DdsError("profile '" + profile + "' of " + file + ": cannot create a participant on domain " +
-                   std::to_string(options.domain));
+                   std::to_string(options.domain) +
+                   (security_dir_.empty() ? std::string()
+                                          : " with the DDS Security files of '" + options.name + "' in " +
+                                                security_dir_ + " (Fast DDS's log above says what it rejected)"));
   }
   publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);

@@ -1,10 +1,13 @@
 #pragma once
 /// A Fast DDS domain participant made from a named profile of nodes/qos/mimic_qos.xml, with one
-/// publisher, one subscriber and the topics of topics.h.
+/// publisher, one subscriber and the topics of topics.h; with DDS Security when given a security
+/// directory (SecurityProperties).
 
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -49,12 +52,29 @@ std::string DdsTopicName(const std::string& name, bool ros2_names);
 /// the module "dds_" with a trailing underscore ("mimic_msgs::msg::dds_::JointCommand_").
 std::string DdsTypeName(const std::string& type, bool ros2_names);
 
+/// The security directory of a participant: `flag` if not empty, else $MIMIC_SECURITY_DIR; empty
+/// means no DDS Security.
+std::string SecurityDir(const std::string& flag);
+
+/// The Fast DDS 2.9 participant properties that turn on DDS Security with the built-in plugins
+/// (PKI-DH authentication, Access-Permissions, AES-GCM-GMAC), for `identity` (the participant name,
+/// e.g. "mimic-plant") from the files tools/security/make_certs.sh makes in `dir`:
+///   dir/ca.cert.pem (identity and permissions CA), dir/governance.p7s,
+///   dir/<identity>/cert.pem, key.pem, permissions.p7s.
+/// Name/value pairs, in the order set. Throws DdsError naming the first missing or unreadable file
+/// and the command that makes it.
+std::vector<std::pair<std::string, std::string>> SecurityProperties(const std::string& dir,
+                                                                    const std::string& identity);
+
 struct ParticipantOptions {
   std::string transport = "shm";  ///< "shm" or "udp" (ParticipantProfile)
   int domain = 0;                 ///< DDS domain id, 0-232; processes talk only within one domain
   std::string qos_file;           ///< QoS profiles file; empty: LoadQosProfiles' default
   std::string name = "mimic";     ///< participant name (shown by DDS tools)
   TopicNaming naming = TopicNaming::kFromEnvironment;  ///< topic and type names on the wire
+  /// DDS Security files (SecurityProperties; the identity is `name`); empty: $MIMIC_SECURITY_DIR,
+  /// and when that is unset or empty, no security
+  std::string security_dir = "";
 };
 
 class Participant {
@@ -73,6 +93,8 @@ class Participant {
   const ParticipantOptions& options() const { return options_; }
   /// Whether the topics carry ROS 2 names (options().naming resolved).
   bool ros2_names() const { return ros2_names_; }
+  /// The security directory in use (options().security_dir resolved); empty without DDS Security.
+  const std::string& security_dir() const { return security_dir_; }
 
   /// The topic `T` of topics.h, created (and its type registered) on first use.
   template <class T>
@@ -87,6 +109,7 @@ class Participant {
 
   ParticipantOptions options_;
   bool ros2_names_ = false;
+  std::string security_dir_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -6,26 +6,79 @@
 namespace mimic::nodes {
 
 PlantNodeCore::PlantNodeCore(const KinematicModel& db, const PlantConfig& config, TickClock& clock)
-    : db_(db), controller_(db, config), clock_(clock) {
+    : db_(db),
+      controller_(db, config),
+      clock_(clock),
+      switch_after_ns_(static_cast<int64_t>(config.hold_timeout * 1e9)) {
   if (db.num_joints() > static_cast<int>(msg::MAX_JOINTS)) {
     throw std::invalid_argument("PlantNodeCore: the model has more joints than PlantState holds");
   }
+}
+
+bool PlantNodeCore::FromFollowedWriter(const PlantCommand& in) {
+  // the writer followed, or a new one: the first heard, the DDS owner, or the next heard after the
+  // followed one fell silent
+  const bool same = have_writer_ && in.writer == writer_;
+  if (!same && have_writer_ && !exclusive_ownership_ && in.receive_ns - writer_heard_ns_ <= switch_after_ns_) {
+    return false;
+  }
+  if (!same) {
+    have_writer_ = true;
+    writer_ = in.writer;
+    seq_.Reset();
+    ++counters_.writers;
+  }
+  writer_heard_ns_ = in.receive_ns;
+  return true;
+}
+
+bool PlantNodeCore::Valid(const msg::JointCommand& c) const {
+  const int n = db_.num_joints();
+  if (c.num_joints() != static_cast<uint32_t>(n)) return false;
+  if (c.period_ns() <= 0 || c.period_ns() > kMaxPeriodNs) return false;
+  if (c.status() != msg::COMMAND_TRACKING && c.status() != msg::COMMAND_HOLDING &&
+      c.status() != msg::COMMAND_TRANSITION) {
+    return false;
+  }
+  for (int j = 0; j < n; ++j) {
+    const double q = c.position()[j];
+    const Joint& joint = db_.joint(j);
+    if (!std::isfinite(q) || !std::isfinite(c.velocity()[j])) return false;
+    if (q < joint.lower - kMaxOutsideLimits || q > joint.upper + kMaxOutsideLimits) return false;
+  }
+  return true;
 }
 
 void PlantNodeCore::Take(const PlantCommand& in, int64_t now_ns) {
   const msg::JointCommand& c = in.command;
   const int n = db_.num_joints();
   ++counters_.received;
-  if (c.num_joints() != static_cast<uint32_t>(n)) {
+  if (!FromFollowedWriter(in)) {
+    ++counters_.foreign;
     ++counters_.rejected;
     return;
   }
-  // a seq gap: commands lost; their motion time (taken to be this command's period each) belongs
+  if (!Valid(c)) {
+    ++counters_.invalid;
+    ++counters_.rejected;
+    return;
+  }
+  // the followed writer's numbers: a gap is commands lost (as many as the time since its last
+  // command can explain); their motion time (taken to be this command's period each) belongs
   // before this one on the playout's timeline
-  uint64_t gap = 0;
-  if (have_command_seq_ && c.seq() > last_command_seq_ + 1) gap = c.seq() - last_command_seq_ - 1;
-  counters_.lost += gap;
-  have_command_seq_ = true;
+  const double since_s = static_cast<double>(std::max<int64_t>(in.receive_ns - seq_heard_ns_, 0)) * 1e-9;
+  const uint64_t max_gap = kGapSlack + static_cast<uint64_t>(std::min(since_s, 1e6) * kMaxCommandRateHz);
+  const uint64_t dropped_before = seq_.dropped();
+  const SeqTracker::Event event = seq_.Observe(c.seq(), max_gap);
+  seq_heard_ns_ = in.receive_ns;
+  counters_.lost = seq_.dropped();  // over every writer followed (one that came late is no longer lost)
+  if (event == SeqTracker::Event::kDuplicate || event == SeqTracker::Event::kOutOfOrder) {
+    ++counters_.stale;
+    ++counters_.rejected;
+    return;
+  }
+  if (event == SeqTracker::Event::kRestart) ++counters_.seq_restarts;
+  const uint64_t gap = event == SeqTracker::Event::kGap ? seq_.dropped() - dropped_before : 0;
   last_command_seq_ = c.seq();
   double period = static_cast<double>(c.period_ns()) * 1e-9;
   if (gap <= kMaxGapRepaired) period *= static_cast<double>(gap + 1);
@@ -111,6 +164,7 @@ void PlantNodeCore::FillState(const Tick& tick) {
   state_.torque_saturations(controller_.plant().total_torque_saturations());
   state_.commands_received(counters_.received);
   state_.commands_clamped(counters_.clamped);
+  state_.commands_rejected(counters_.rejected);
 }
 
 }  // namespace mimic::nodes

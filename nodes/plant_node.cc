@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "nodes/realtime.h"
 
@@ -27,12 +28,19 @@ PlantNode::PlantNode(const KinematicModel& db, const PlantNodeConfig& config)
       scheduler_(clock_, kPlantRateHz),
       participant_(config.node.dds),
       command_reader_(participant_,
-                      [this](const msg::JointCommand& c, int64_t receive_ns) {
-                        incoming_.Push(PlantCommand{c, receive_ns});
+                      [this](const msg::JointCommand& c, int64_t receive_ns,
+                             const eprosima::fastdds::dds::SampleInfo& info) {
+                        // the writer's GUID: the core follows one writer (plant_core.h)
+                        PlantCommand in{c, receive_ns, {}};
+                        const eprosima::fastrtps::rtps::octet* guid = info.publication_handle.value;
+                        std::memcpy(in.writer.data(), guid, in.writer.size());
+                        incoming_.Push(in);
                       }),
       state_writer_(participant_),
       latency_writer_(participant_) {
   config_.Validate(db.num_joints());
+  core_.set_exclusive_ownership(command_reader_.get()->get_qos().ownership().kind ==
+                                eprosima::fastdds::dds::EXCLUSIVE_OWNERSHIP_QOS);
 }
 
 PlantNode::~PlantNode() {
@@ -77,6 +85,9 @@ void PlantNode::RunTick(const Tick& tick) {
   lost_.store(c.lost, std::memory_order_relaxed);
   clamped_.store(c.clamped, std::memory_order_relaxed);
   rejected_.store(c.rejected, std::memory_order_relaxed);
+  foreign_.store(c.foreign, std::memory_order_relaxed);
+  invalid_.store(c.invalid, std::memory_order_relaxed);
+  writers_.store(c.writers, std::memory_order_relaxed);
 }
 
 void PlantNode::Publish() {
@@ -115,15 +126,18 @@ void PlantNode::Publish() {
     lost_reported = lost;
     const uint64_t received = received_.load();
     const double seconds = static_cast<double>(now - window_start) * 1e-9;
-    char extra[400];
+    char extra[480];
     std::snprintf(extra, sizeof extra,
                   "cmds %.1f Hz | jitter p99 %.0f us | missed %lld | tracking rms %.3f deg | torque sat %llu | "
-                  "clamped %llu | %s | upstream deadline misses %llu, liveliness lost %llu",
+                  "clamped %llu | rejected %llu (foreign %llu, invalid %llu) | %s | upstream deadline misses %llu, "
+                  "liveliness lost %llu",
                   seconds > 0 ? static_cast<double>(received - received_reported) / seconds : 0.0,
                   static_cast<double>(jitter.Percentile(99)) * 1e-3, static_cast<long long>(missed_.load()),
                   error_ticks ? std::sqrt(error_sq / static_cast<double>(error_ticks)) * 180.0 / M_PI : 0.0,
                   static_cast<unsigned long long>(torque_saturations),
-                  static_cast<unsigned long long>(clamped_.load()), holding ? "holding" : "tracking",
+                  static_cast<unsigned long long>(clamped_.load()), static_cast<unsigned long long>(rejected_.load()),
+                  static_cast<unsigned long long>(foreign_.load()), static_cast<unsigned long long>(invalid_.load()),
+                  holding ? "holding" : "tracking",
                   static_cast<unsigned long long>(command_reader_.deadlines_missed()),
                   static_cast<unsigned long long>(command_reader_.liveliness_lost()));
     if (status.MaybePrint(now, extra)) {
@@ -138,15 +152,16 @@ void PlantNode::Publish() {
 }
 
 std::string PlantNode::Summary() const {
-  char buf[320];
+  char buf[400];
   std::snprintf(buf, sizeof buf,
-                "%s: %lld ticks, %lld missed deadlines, %llu commands (%llu lost, %llu clamped, %llu rejected), "
-                "%llu latency records",
+                "%s: %lld ticks, %lld missed deadlines, %llu commands (%llu lost, %llu clamped, %llu rejected: "
+                "%llu foreign, %llu invalid), %llu writers followed, %llu latency records",
                 config_.node.dds.name.c_str(), static_cast<long long>(ticks_.load()),
                 static_cast<long long>(missed_.load()), static_cast<unsigned long long>(received_.load()),
                 static_cast<unsigned long long>(lost_.load()),
                 static_cast<unsigned long long>(clamped_.load()), static_cast<unsigned long long>(rejected_.load()),
-                static_cast<unsigned long long>(records_.load()));
+                static_cast<unsigned long long>(foreign_.load()), static_cast<unsigned long long>(invalid_.load()),
+                static_cast<unsigned long long>(writers_.load()), static_cast<unsigned long long>(records_.load()));
   return buf;
 }
 

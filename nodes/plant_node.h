@@ -10,7 +10,8 @@
 ///   state: plant_core.h), and queues the records and the state. It never waits on DDS, never
 ///   allocates, never prints;
 /// * a publishing thread writes the records and the (decimated) states, and prints the status line:
-///   rate, commands dropped (gaps in JointCommand.seq: lost on the way or in a full queue), latency
+///   rate, commands dropped (gaps in JointCommand.seq: lost on the way or in a full queue), commands
+///   rejected (from a writer other than the one followed, bad values: plant_core.h), latency
 ///   capture -> applied, PD period jitter, missed deadlines, tracking error.
 
 #include <array>
@@ -61,6 +62,10 @@ class PlantNode {
   int64_t missed_deadlines() const { return missed_.load(); }
   uint64_t commands_received() const { return received_.load(); }
   uint64_t latency_records() const { return records_.load(); }
+  /// Commands not applied: foreign + invalid + stale (PlantCounters).
+  uint64_t commands_rejected() const { return rejected_.load(); }
+  /// Commands from a writer other than the one followed.
+  uint64_t commands_foreign() const { return foreign_.load(); }
   const Reader<JointCommandTopic>& command_reader() const { return command_reader_; }
 
  private:
@@ -84,6 +89,7 @@ class PlantNode {
   // counters shared with the publishing thread
   std::atomic<int64_t> ticks_{0}, missed_{0};
   std::atomic<uint64_t> received_{0}, lost_{0}, clamped_{0}, rejected_{0}, records_{0};
+  std::atomic<uint64_t> foreign_{0}, invalid_{0}, writers_{0};
   std::atomic<bool> publishing_{true};
   std::thread publisher_;
 };

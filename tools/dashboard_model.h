@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "core/fidelity/live_fidelity.h"
+#include "core/timing/seq_tracker.h"
 #include "idl/body_pose.h"
 #include "idl/joint_command.h"
 #include "idl/latency_record.h"
@@ -76,65 +77,7 @@ inline std::array<std::optional<int64_t>, kNumStages> StageDurations(const msg::
   return d;
 }
 
-/// Follows the sequence numbers of one topic: lost samples (gaps), samples arriving after a later
-/// one (out of order), duplicates, and restarts of the publisher (its numbers begin again).
-///
-/// A sequence number lower than the highest seen is a restart when it is 0, when it is more than
-/// kReorderWindow below, or when the writer was lost (WriterLost) since the last sample; otherwise it
-/// is out of order (and no longer counted as lost).
-class SeqTracker {
- public:
-  static constexpr uint64_t kReorderWindow = 64;
-  enum class Event { kFirst, kInOrder, kGap, kOutOfOrder, kDuplicate, kRestart };
-
-  Event Observe(uint64_t seq) {
-    if (!started_) {
-      started_ = true;
-      writer_lost_ = false;
-      highest_ = seq;
-      return Event::kFirst;
-    }
-    const bool lost = writer_lost_;
-    writer_lost_ = false;
-    if (seq == highest_ + 1) {
-      highest_ = seq;
-      return Event::kInOrder;
-    }
-    if (seq > highest_) {
-      dropped_ += seq - highest_ - 1;
-      highest_ = seq;
-      return Event::kGap;
-    }
-    if (seq == 0 || lost || highest_ - seq > kReorderWindow) {
-      ++restarts_;
-      highest_ = seq;
-      return Event::kRestart;
-    }
-    if (seq == highest_) {
-      ++duplicates_;
-      return Event::kDuplicate;
-    }
-    ++out_of_order_;
-    if (dropped_ > 0) --dropped_;  // counted lost when the gap opened; it came after all
-    return Event::kOutOfOrder;
-  }
-  /// The topic's writers all lost liveliness: the next lower number is a restart.
-  void WriterLost() { writer_lost_ = started_; }
-
-  uint64_t dropped() const { return dropped_; }
-  uint64_t out_of_order() const { return out_of_order_; }
-  uint64_t duplicates() const { return duplicates_; }
-  uint64_t restarts() const { return restarts_; }
-
- private:
-  bool started_ = false;
-  bool writer_lost_ = false;
-  uint64_t highest_ = 0;
-  uint64_t dropped_ = 0;
-  uint64_t out_of_order_ = 0;
-  uint64_t duplicates_ = 0;
-  uint64_t restarts_ = 0;
-};
+using mimic::SeqTracker;  // core/timing/seq_tracker.h
 
 /// Values with their arrival times, the newest `capacity` kept (a ring preallocated once).
 class TimedWindow {
@@ -291,6 +234,7 @@ struct DashboardView {
     uint64_t transitions = 0;    ///< PlantState.transitions
     Summary tracking_error_rms;  ///< rad
     uint64_t missed_deadlines = 0, torque_saturations = 0, commands_clamped = 0;
+    uint64_t commands_rejected = 0;  ///< PlantState.commands_rejected: foreign, invalid, stale
     double sim_time = 0;
   } plant;
 
@@ -413,6 +357,7 @@ class DashboardModel {
     missed_deadlines_ = s.missed_deadlines();
     torque_saturations_ = s.torque_saturations();
     commands_clamped_ = s.commands_clamped();
+    commands_rejected_ = s.commands_rejected();
     sim_time_ = s.sim_time();
     // the robot's series from the first tick applying a tracking command (record_fidelity.h)
     if (!plant_tracking_seen_) plant_tracking_seen_ = s.stamps().capture_ns() != 0 && !s.transition();
@@ -550,6 +495,7 @@ class DashboardModel {
     v.plant.missed_deadlines = missed_deadlines_;
     v.plant.torque_saturations = torque_saturations_;
     v.plant.commands_clamped = commands_clamped_;
+    v.plant.commands_rejected = commands_rejected_;
     v.plant.sim_time = sim_time_;
 
     v.model = {model_valid_, model_name_, model_markers_, model_seq_};
@@ -655,7 +601,7 @@ class DashboardModel {
   bool plant_valid_ = false, plant_holding_ = false, plant_transition_ = false;
   uint64_t plant_transitions_ = 0;
   TimedWindow tracking_;
-  uint64_t missed_deadlines_ = 0, torque_saturations_ = 0, commands_clamped_ = 0;
+  uint64_t missed_deadlines_ = 0, torque_saturations_ = 0, commands_clamped_ = 0, commands_rejected_ = 0;
   double sim_time_ = 0;
 
   bool model_valid_ = false;

@@ -184,7 +184,7 @@ inline std::vector<std::string> RenderScreen(const DashboardView& v, const Rende
                       lim.valid ? Count(lim.transition_commands, 1).c_str() : "--"));
   const auto& pl = v.plant;
   lines.push_back(Fmt("plant    %s | transitions %s | tracking error rms p50 %s deg max %s deg | PD deadline misses %s | "
-                      "torque sat %s | clamped %s | sim %s s",
+                      "torque sat %s | clamped %s | rejected %s | sim %s s",
                       pl.valid ? (pl.holding ? "HOLDING" : pl.transition ? "TRANSITION" : "tracking") : "--",
                       pl.valid ? Count(pl.transitions, 1).c_str() : "--",
                       Num(pl.tracking_error_rms.valid, render_detail::Deg(pl.tracking_error_rms.p50), 1, 3).c_str(),
@@ -192,6 +192,7 @@ inline std::vector<std::string> RenderScreen(const DashboardView& v, const Rende
                       pl.valid ? Count(pl.missed_deadlines, 1).c_str() : "--",
                       pl.valid ? Count(pl.torque_saturations, 1).c_str() : "--",
                       pl.valid ? Count(pl.commands_clamped, 1).c_str() : "--",
+                      pl.valid ? Count(pl.commands_rejected, 1).c_str() : "--",
                       Num(pl.valid, pl.sim_time, 1, 1).c_str()));
   lines.push_back(Fmt("markers  %s visible", v.markers_valid ? Fmt("%u/%u", v.markers_visible, v.markers_total).c_str()
                                                              : "--"));

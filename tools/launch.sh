@@ -34,6 +34,10 @@
 #   --dashboard         show the live dashboard (mimic-dashboard) instead of the nodes' status lines
 #   --no-respawn        a node that dies is not started again: the run ends (status 1)
 #   --max-restarts N    restarts of one node within 60 s before the launcher gives up (default 5)
+#   --secure [DIR]      DDS Security (authentication, access control, encryption): every node (and
+#                       the dashboard) loads its certificate and permissions from DIR, made there by
+#                       tools/security/make_certs.sh if absent (default <build dir>/security); a set
+#                       across hosts needs the same DIR on every host
 #   -h, --help          this text
 #
 # A set split across hosts: run the roles of each host with --transport udp and the same --domain;
@@ -43,7 +47,7 @@ set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${MIMIC_BUILD_DIR:-$root/build}"
 model="" trial="" joints="" seconds="" loop=0 transport="shm" domain=0 run_dir="" quiet=0 dashboard=0
-noise=0.2 occlusion=0.02 respawn=1 max_restarts=5 peers=""
+noise=0.2 occlusion=0.02 respawn=1 max_restarts=5 peers="" secure=0 secure_dir=""
 declare -A extra=([ik]="" [limiter]="" [plant]="" [replayer]="")
 roles=()
 
@@ -73,6 +77,9 @@ while [ $# -gt 0 ]; do
     --dashboard) dashboard=1; shift ;;
     --no-respawn) respawn=0; shift ;;
     --max-restarts) max_restarts="${2:?--max-restarts needs a number}"; shift 2 ;;
+    --secure)
+      secure=1
+      case "${2:-}" in ""|-*|plant|limiter|ik|replayer) shift ;; *) secure_dir="$2"; shift 2 ;; esac ;;
     -h|--help) usage; exit 0 ;;
     plant|limiter|ik|replayer) roles+=("$1"); shift ;;
     *) die "unknown argument '$1' (see --help)" ;;
@@ -108,6 +115,12 @@ if [ -n "$peers" ]; then
   /usr/bin/python3 "$root/tools/qos_with_peers.py" "${MIMIC_QOS_FILE:-$root/nodes/qos/mimic_qos.xml}" \
     "$run_dir/mimic_qos.xml" "${peer_list[@]}" || die "--peers '$peers': see above"
   export MIMIC_QOS_FILE="$run_dir/mimic_qos.xml"
+fi
+if [ $secure -eq 1 ]; then
+  [ -n "$secure_dir" ] || secure_dir="$build/security"
+  bash "$root/tools/security/make_certs.sh" "$secure_dir" >"$run_dir/make_certs.log" 2>&1 ||
+    die "--secure: cannot make the security files in $secure_dir (see $run_dir/make_certs.log)"
+  export MIMIC_SECURITY_DIR="$(cd "$secure_dir" && pwd)"
 fi
 common=(--transport "$transport" --domain "$domain")
 declare -A args
@@ -230,7 +243,7 @@ for r in plant limiter ik replayer; do
   for want in "${roles[@]}"; do [ "$want" = "$r" ] && order+=("$r"); done
 done
 if [ -n "$joints" ]; then what="joints $joints"; else what="model $model | trial $trial"; fi
-echo "launch: $(printf '%s ' "${order[@]}")| $what | $transport domain $domain | logs $run_dir"
+echo "launch: $(printf '%s ' "${order[@]}")| $what | $transport domain $domain${MIMIC_SECURITY_DIR:+ | DDS Security $MIMIC_SECURITY_DIR} | logs $run_dir"
 # the limiter has no real-time option of its own: run it under SCHED_FIFO where that is allowed
 declare -A prefix=([plant]="" [limiter]="" [ik]="" [replayer]="")
 if [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null 2>&1; then prefix[limiter]="chrt -f 60"; fi

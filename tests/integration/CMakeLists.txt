@@ -48,3 +48,8 @@ foreach(entry ${shell_tests})
   add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script} ${CMAKE_BINARY_DIR} ${domain})
   set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endforeach()
+
+# The DDS Security test starts mimic-plant.
+if(TARGET security_test AND TARGET mimic-plant)
+  add_dependencies(security_test mimic-plant)
+endif()

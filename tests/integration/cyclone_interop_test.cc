@@ -18,6 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <atomic>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -29,6 +30,8 @@
 #include "nodes/endpoint.h"
 #include "nodes/participant.h"
 #include "nodes/topics.h"
+#include "tests/integration/process.h"
+#include "tests/integration/security_files.h"
 
 namespace mimic::nodes {
 namespace {
@@ -121,9 +124,9 @@ std::string Values(const msg::PlantState& p) {
   PutDoubles(s, "reference", p.reference().data(), n);
   PutDoubles(s, "tracking_error", p.tracking_error().data(), n);
   Put(s, " tracking_error_rms=%.17g missed_deadlines=%" PRIu64 " torque_saturations=%" PRIu64
-         " commands_received=%" PRIu64 " commands_clamped=%" PRIu64,
+         " commands_received=%" PRIu64 " commands_clamped=%" PRIu64 " commands_rejected=%" PRIu64,
       p.tracking_error_rms(), p.missed_deadlines(), p.torque_saturations(), p.commands_received(),
-      p.commands_clamped());
+      p.commands_clamped(), p.commands_rejected());
   return s;
 }
 std::string Values(const msg::LatencyRecord& r) {
@@ -158,71 +161,6 @@ bool Key(const std::string& line, std::string* topic, uint64_t* seq) {
 }
 
 // ---- processes
-
-class Process {
- public:
-  /// Starts `argv` with `env` added to this environment; stdout and stderr go to `log`.
-  Process(std::vector<std::string> argv, const std::vector<std::string>& env, std::string log) : log_(std::move(log)) {
-    std::vector<char*> args;
-    for (auto& a : argv) args.push_back(a.data());
-    args.push_back(nullptr);
-    const pid_t parent = getpid();
-    pid_ = fork();
-    if (pid_ == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlives the test
-      if (getppid() != parent) _exit(127);
-      for (const auto& e : env) putenv(strdup(e.c_str()));
-      const int fd = open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      dup2(fd, 1);
-      dup2(fd, 2);
-      execv(args[0], args.data());
-      _exit(127);
-    }
-  }
-  ~Process() { Stop(); }
-  Process(const Process&) = delete;
-  Process& operator=(const Process&) = delete;
-
-  /// SIGTERM, then SIGKILL after 5 s; returns the exit status (-1 if killed or never started).
-  int Stop() {
-    if (pid_ <= 0) return status_;
-    if (!Exited()) kill(pid_, SIGTERM);
-    for (int i = 0; i < 100 && !Exited(); ++i) SleepUntilNs(MonotonicNs() + 50'000'000);
-    if (!Exited()) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-      status_ = -1;
-    }
-    pid_ = -1;
-    return status_;
-  }
-  bool Exited() {
-    int raw = 0;
-    if (pid_ <= 0) return true;
-    if (waitpid(pid_, &raw, WNOHANG) != pid_) return false;
-    status_ = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    pid_ = -1;
-    return true;
-  }
-  std::string Output() const {
-    std::ifstream in(log_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-  std::vector<std::string> Lines() const {
-    std::vector<std::string> lines;
-    std::stringstream ss(Output());
-    for (std::string l; std::getline(ss, l);) lines.push_back(l);
-    return lines;
-  }
-  int status() const { return status_; }
-
- private:
-  std::string log_;
-  pid_t pid_ = -1;
-  int status_ = -1;
-};
 
 class CycloneInterop : public ::testing::Test {
  protected:
@@ -378,6 +316,7 @@ msg::PlantState State(uint64_t k) {
   s.torque_saturations(k / 50);
   s.commands_received(k / 3);
   s.commands_clamped(0);
+  s.commands_rejected(k / 11);
   return s;
 }
 msg::LatencyRecord Latency(uint64_t k) {
@@ -544,6 +483,45 @@ TEST_F(CycloneInterop, TheRunningPipelineOverUdpArrivesAsFastDdsDeliversIt) {
   EXPECT_GE(common["joint_command"], 3 * kSamples);
   EXPECT_GE(common["latency"], 3 * kSamples);
   EXPECT_EQ(common["model"], 1);
+}
+
+// DDS Security (tools/security): a Cyclone DDS subscriber without a certificate, on the domain of a
+// secure set, matches nothing and receives nothing, while a Fast DDS reader with a certificate of the
+// set gets the same writers' samples all along.
+TEST_F(CycloneInterop, AnUnauthenticatedCycloneSubscriberGetsNothingFromASecureSet) {
+  constexpr int kDomain = 83;
+  const std::string security = (dir_ / "security").string();
+  ASSERT_TRUE(MakeSecurityFiles(security)) << "tools/security/make_certs.sh failed: see " << security << ".log";
+  auto secure = [&](const std::string& identity) {
+    ParticipantOptions o = Udp(kDomain, identity);
+    o.security_dir = security;
+    return o;
+  };
+  Participant limiter(secure("mimic-limiter"));
+  Participant replayer(secure("mimic-replayer"));
+  Participant observer(secure("mimic-observer"));
+  Writer<JointCommandTopic> commands(limiter);
+  Writer<MarkersTopic> markers(replayer);
+  std::atomic<long> observed{0};
+  Reader<JointCommandTopic> reader(observer, [&](const msg::JointCommand&, int64_t) { observed.fetch_add(1); });
+  ASSERT_TRUE(commands.WaitForMatch(1, MonotonicNs() + SecondsToNs(kWaitSeconds)));
+
+  // the subscriber runs for a fixed time (nothing to wait for when nothing may come); the writers
+  // publish all along, and the authorised reader must get plenty meanwhile
+  auto sub = Subscriber(kDomain, "markers,joint_command", 1, {"--duration", "8"});
+  const int64_t deadline = MonotonicNs() + SecondsToNs(kWaitSeconds);
+  for (uint64_t k = 0; !sub->Exited() && MonotonicNs() < deadline; ++k) {
+    commands.Write(Command(k));
+    markers.Write(Markers(k));
+    SleepUntilNs(MonotonicNs() + 10'000'000);
+  }
+  ASSERT_TRUE(sub->Exited()) << sub->Output().substr(0, 4000);
+  const std::string out = sub->Output();
+  EXPECT_NE(out.find("# subscribed mimic/joint_command"), std::string::npos) << out;
+  EXPECT_EQ(out.find("# matched"), std::string::npos) << out;
+  EXPECT_NE(out.find("# received joint_command 0"), std::string::npos) << out;
+  EXPECT_NE(out.find("# received markers 0"), std::string::npos) << out;
+  EXPECT_GE(observed.load(), kSamples) << "the secure set itself did not talk";
 }
 
 TEST(TopicNaming, Ros2NamesAreRos2sMangling) {

@@ -234,5 +234,162 @@ TEST(PlantNodeCore, MissedTicksAreCountedAndCoasted) {
   EXPECT_EQ(h.states_.back().seq(), 4u);
 }
 
+// ---- commands from outside: a foreign writer on the domain, bad values, absurd numbers
+
+constexpr double kOvershoot = 0.01;  // rad: the playout's overshoot of a 0.2 rad step target (5 %)
+
+WriterId Writer(uint8_t id) {
+  WriterId w{};
+  w[0] = 0x01;
+  w[1] = 0x0f;
+  w[15] = id;
+  return w;
+}
+
+TEST(PlantNodeCore, FollowsTheFirstWriterAndRejectsAnotherWhileItIsHeard) {
+  Harness h;
+  // the limiter at 95.8 Hz for 1 s; a foreign writer between its commands, numbered from 10^9,
+  // with targets of its own
+  constexpr int kCommands = 96;
+  const int elbow = h.db().JointIndex("r_elbow");
+  for (int k = 0; k < kCommands; ++k) {
+    const int64_t t = kStartNs + 5'000'000 + k * kFrameNs;
+    h.Arrive(h.Command(k, msg::COMMAND_TRACKING, 0.2, t), t + 300'000);
+    h.arrivals_.back().writer = Writer(1);
+    h.Arrive(h.Command(1'000'000'000ull + k, msg::COMMAND_TRACKING, 1.2, t), t + 4'000'000);
+    h.arrivals_.back().writer = Writer(2);
+  }
+  h.Run(kStartNs + 5'000'000 + kCommands * kFrameNs);
+  const PlantCounters& c = h.core().counters();
+  EXPECT_EQ(c.received, 2u * kCommands);
+  EXPECT_EQ(c.foreign, static_cast<uint64_t>(kCommands));
+  EXPECT_EQ(c.rejected, static_cast<uint64_t>(kCommands));
+  EXPECT_EQ(c.lost, 0u);  // not 10^9: the foreign numbers never reach the sequence
+  EXPECT_EQ(c.seq_restarts, 0u);
+  EXPECT_EQ(c.writers, 1u);
+  EXPECT_EQ(c.records, static_cast<uint64_t>(kCommands));
+  EXPECT_EQ(h.core().followed_writer(), Writer(1));
+  EXPECT_EQ(h.states_.back().command_seq(), static_cast<uint64_t>(kCommands - 1));
+  EXPECT_EQ(h.states_.back().commands_rejected(), static_cast<uint64_t>(kCommands));
+  // the reference never went towards the foreign target (beyond the playout's overshoot of a step)
+  for (const msg::PlantState& s : h.states_) ASSERT_LE(s.reference()[elbow], 0.2 + kOvershoot) << s.seq();
+}
+
+TEST(PlantNodeCore, FollowsTheNextWriterOnceTheFollowedOneFellSilent) {
+  Harness h;
+  const int elbow = h.db().JointIndex("r_elbow");
+  // the first limiter for 0.5 s, then silence (it died) while a second writer starts (the restarted
+  // limiter, numbered from 0 again)
+  int64_t t = kStartNs + 5'000'000;
+  for (int k = 0; k < 48; ++k, t += kFrameNs) {
+    h.Arrive(h.Command(k, msg::COMMAND_TRACKING, 0.1, t), t + 300'000);
+    h.arrivals_.back().writer = Writer(1);
+  }
+  // within the hold timeout (0.1 s) of the last command the second writer is foreign; after it, followed
+  const int64_t hold_ns = static_cast<int64_t>(PlantConfig{}.hold_timeout * 1e9);
+  for (int k = 0; k < 60; ++k, t += kFrameNs) {
+    h.Arrive(h.Command(k, msg::COMMAND_TRACKING, 0.3, t), t + 300'000);
+    h.arrivals_.back().writer = Writer(2);
+  }
+  h.Run(t + 100'000'000);
+  const PlantCounters& c = h.core().counters();
+  uint64_t expected_foreign = 0;
+  for (int k = 0; k < 60; ++k) expected_foreign += (k + 1) * kFrameNs <= hold_ns;  // since the last one heard
+  EXPECT_GT(expected_foreign, 0u);
+  EXPECT_EQ(c.foreign, expected_foreign);
+  EXPECT_EQ(c.writers, 2u);
+  EXPECT_EQ(c.lost, 0u);          // a new writer's numbers start afresh: no gap, no restart
+  EXPECT_EQ(c.seq_restarts, 0u);
+  EXPECT_EQ(h.core().followed_writer(), Writer(2));
+  EXPECT_NEAR(h.states_.back().reference()[elbow], 0.3, 1e-3);
+}
+
+TEST(PlantNodeCore, WithExclusiveOwnershipANewWriterIsFollowedAtOnce) {
+  Harness h;
+  h.core().set_exclusive_ownership(true);
+  int64_t t = kStartNs + 5'000'000;
+  for (int k = 0; k < 20; ++k, t += kFrameNs) {
+    h.Arrive(h.Command(k, msg::COMMAND_TRACKING, 0.1, t), t + 300'000);
+    h.arrivals_.back().writer = Writer(k < 10 ? 1 : 2);  // DDS handed ownership to the stronger writer
+  }
+  h.Run(t);
+  EXPECT_EQ(h.core().counters().foreign, 0u);
+  EXPECT_EQ(h.core().counters().writers, 2u);
+  EXPECT_EQ(h.core().followed_writer(), Writer(2));
+}
+
+TEST(PlantNodeCore, RejectsNonFiniteAbsurdAndMalformedCommands) {
+  Harness h;
+  const int elbow = h.db().JointIndex("r_elbow");
+  int64_t t = kStartNs + 5'000'000;
+  uint64_t seq = 0;
+  auto good = [&] {
+    h.Arrive(h.Command(seq++, msg::COMMAND_TRACKING, 0.2, t), t + 300'000);
+    t += kFrameNs;
+  };
+  auto bad = [&](auto spoil) {
+    msg::JointCommand c = h.Command(seq++, msg::COMMAND_TRACKING, 0.2, t);
+    spoil(c);
+    h.Arrive(c, t + 300'000);
+    t += kFrameNs;
+  };
+  for (int k = 0; k < 10; ++k) good();
+  bad([&](msg::JointCommand& c) { c.position()[elbow] = std::nan(""); });
+  good();
+  bad([&](msg::JointCommand& c) { c.position()[3] = INFINITY; });
+  good();
+  bad([&](msg::JointCommand& c) { c.velocity()[5] = -INFINITY; });
+  good();
+  bad([&](msg::JointCommand& c) { c.position()[elbow] = 1e6; });  // a million radians
+  good();
+  bad([&](msg::JointCommand& c) { c.period_ns(0); });
+  good();
+  bad([&](msg::JointCommand& c) { c.period_ns(-5); });
+  good();
+  bad([&](msg::JointCommand& c) { c.period_ns(int64_t{1} << 62); });
+  good();
+  bad([&](msg::JointCommand& c) { c.status(7); });
+  good();
+  bad([&](msg::JointCommand& c) { c.num_joints(1000); });
+  for (int k = 0; k < 10; ++k) good();
+  h.Run(t + 50'000'000);
+  const PlantCounters& c = h.core().counters();
+  EXPECT_EQ(c.invalid, 9u);
+  EXPECT_EQ(c.rejected, 9u);
+  EXPECT_EQ(c.foreign, 0u);
+  EXPECT_EQ(c.lost, 9u);  // each rejected one leaves a gap in the numbers applied
+  EXPECT_EQ(c.records, seq - 9);
+  for (const msg::PlantState& s : h.states_) {
+    for (int j = 0; j < h.num_joints(); ++j) {
+      ASSERT_TRUE(std::isfinite(s.reference()[j])) << s.seq() << " " << j;
+      ASSERT_TRUE(std::isfinite(s.position()[j])) << s.seq() << " " << j;
+    }
+    ASSERT_LE(s.reference()[elbow], 0.2 + kOvershoot);
+  }
+}
+
+TEST(PlantNodeCore, AnAbsurdJumpOfTheNumbersIsARestartNotLosses) {
+  Harness h;
+  int64_t t = kStartNs + 5'000'000;
+  for (int k = 0; k < 10; ++k, t += kFrameNs) h.Arrive(h.Command(k, msg::COMMAND_TRACKING, 0.1, t), t + 300'000);
+  // the followed writer's numbers jump to 10^9 (one frame later: at most kGapSlack + 5000 Hz x 10 ms)
+  for (int k = 0; k < 10; ++k, t += kFrameNs) {
+    h.Arrive(h.Command(1'000'000'000ull + k, msg::COMMAND_TRACKING, 0.1, t), t + 300'000);
+  }
+  // a real gap of 5 after it is counted
+  t += 5 * kFrameNs;
+  h.Arrive(h.Command(1'000'000'015ull, msg::COMMAND_TRACKING, 0.1, t), t + 300'000);
+  // an older number and a duplicate: stale
+  h.Arrive(h.Command(1'000'000'012ull, msg::COMMAND_TRACKING, 0.1, t), t + 400'000);
+  h.Arrive(h.Command(1'000'000'015ull, msg::COMMAND_TRACKING, 0.1, t), t + 500'000);
+  h.Run(t + 50'000'000);
+  const PlantCounters& c = h.core().counters();
+  EXPECT_EQ(c.seq_restarts, 1u);
+  EXPECT_EQ(c.lost, 4u);  // 1'000'000'010-14, less 012 that came late
+  EXPECT_EQ(c.stale, 2u);
+  EXPECT_EQ(c.rejected, 2u);
+  EXPECT_EQ(h.states_.back().command_seq(), 1'000'000'015ull);
+}
+
 }  // namespace
 }  // namespace mimic::nodes

@@ -129,5 +129,82 @@ TEST(PlantNode, AppliesCommandsAndRecordsTheirLatency) {
   RecordProperty("missed_deadlines", std::to_string(node.missed_deadlines()));
 }
 
+
+// A second participant on the domain writes joint commands too (numbered from 10^9, with NaN and
+// absurd targets), between the limiter's: the plant follows the limiter, the writer it heard first,
+// rejects and counts every foreign command, and its counters stay sane.
+TEST(PlantNode, RejectsAndCountsAForeignWritersCommands) {
+  constexpr int kDomain = 77;
+  const KinematicModel db = KinematicModel::Db();
+  const int n = db.num_joints();
+  PlantNodeConfig config;
+  config.node.dds = {"shm", kDomain, "", "plant-under-test"};
+  config.node.status_period = 0;
+  config.node.duration = 30.0;
+  config.rt_priority = 0;
+  config.plant.hold_timeout = 5.0;  // a loaded machine's pause in the limiter never hands over
+  PlantNode node(db, config);
+  Participant limiter({"shm", kDomain, "", "limiter"});
+  Participant outsider({"shm", kDomain, "", "outsider"});
+  Writer<JointCommandTopic> commands(limiter);
+  Writer<JointCommandTopic> foreign(outsider);
+  auto states = std::make_unique<HandoverQueue<msg::PlantState, 4096>>();
+  Reader<PlantStateTopic> state_reader(limiter, [&](const msg::PlantState& s, int64_t) { states->Push(s); });
+  std::thread run([&] { node.Run(); });
+  ASSERT_TRUE(commands.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
+  ASSERT_TRUE(foreign.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
+  ASSERT_TRUE(state_reader.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
+
+  const int elbow = db.JointIndex("r_elbow");
+  auto command = [&](uint64_t seq, double q) {
+    msg::JointCommand c;
+    c.num_joints(static_cast<uint32_t>(n));
+    c.period_ns(kPeriodNs);
+    c.seq(seq);
+    c.status(msg::COMMAND_TRACKING);
+    c.position()[elbow] = q;
+    c.stamps().capture_ns(MonotonicNs());
+    return c;
+  };
+  // the limiter first, until the plant has its command
+  commands.Write(command(0, 0.2));
+  for (const int64_t deadline = MonotonicNs() + kTimeoutNs; node.commands_received() < 1 && MonotonicNs() < deadline;) {
+    SleepUntilNs(MonotonicNs() + 1'000'000);
+  }
+  ASSERT_EQ(node.commands_received(), 1u);
+  constexpr int kCommands = 240;
+  for (int k = 1; k < kCommands; ++k) {
+    commands.Write(command(k, 0.2));
+    msg::JointCommand f = command(1'000'000'000ull + k, k % 3 == 0 ? std::nan("") : k % 3 == 1 ? 1e9 : 1.5);
+    foreign.Write(f);
+    SleepUntilNs(MonotonicNs() + kPeriodNs);
+  }
+  SleepUntilNs(MonotonicNs() + 200'000'000);
+  RequestStop();
+  run.join();
+  ClearStopRequest();
+
+  EXPECT_GE(node.commands_foreign(), static_cast<uint64_t>(kCommands) * 9 / 10);
+  EXPECT_EQ(node.commands_rejected(), node.commands_foreign());
+  EXPECT_GE(node.commands_received(), static_cast<uint64_t>(kCommands) * 19 / 10);
+  EXPECT_GE(node.latency_records(), static_cast<uint64_t>(kCommands) * 9 / 10);  // the limiter's
+  const std::string summary = node.Summary();
+  EXPECT_NE(summary.find(std::to_string(node.commands_foreign()) + " foreign"), std::string::npos) << summary;
+  size_t n_states = 0;
+  uint64_t last_rejected = 0;
+  while (const msg::PlantState* s = states->Front()) {
+    ASSERT_LT(s->command_seq(), static_cast<uint64_t>(kCommands));
+    ASSERT_TRUE(std::isfinite(s->reference()[elbow]));
+    ASSERT_LE(s->reference()[elbow], 0.2 + 0.01);  // the playout's overshoot of a step (5 %), not 1.5
+    last_rejected = s->commands_rejected();
+    ++n_states;
+    states->Pop();
+  }
+  EXPECT_GT(n_states, 100u);
+  EXPECT_GT(last_rejected, 0u);
+  // lost: only what best effort loses on the way, never the foreign numbers' distance
+  EXPECT_LT(std::stoull(summary.substr(summary.find("commands (") + 10)), 20u) << summary;
+}
+
 }  // namespace
 }  // namespace mimic::nodes

@@ -203,8 +203,9 @@ std::string Values(const mimic_msgs_msg_PlantState& p) {
   PutDoubles(s, "reference", p.reference, n);
   PutDoubles(s, "tracking_error", p.tracking_error, n);
   Put(s, " tracking_error_rms=%.17g missed_deadlines=%" PRIu64 " torque_saturations=%" PRIu64
-         " commands_received=%" PRIu64 " commands_clamped=%" PRIu64,
-      p.tracking_error_rms, p.missed_deadlines, p.torque_saturations, p.commands_received, p.commands_clamped);
+         " commands_received=%" PRIu64 " commands_clamped=%" PRIu64 " commands_rejected=%" PRIu64,
+      p.tracking_error_rms, p.missed_deadlines, p.torque_saturations, p.commands_received, p.commands_clamped,
+      p.commands_rejected);
   return s;
 }
 std::string Values(const mimic_msgs_msg_LatencyRecord& r) {
