@@ -80,7 +80,9 @@ TEST(PlantAllocation, TheNodeCoresStepAllocatesNothing) {
     c.seq(k + (k > 200 ? 2 : 0));  // a gap of two after command 200
     c.period_ns(9'523'809);
     c.status(k % 30 == 5 ? msg::COMMAND_HOLDING : k > 300 && k < 320 ? msg::COMMAND_TRANSITION : msg::COMMAND_TRACKING);
-    c.position()[elbow] = k % 60 == 11 ? 9.0 : 0.4 * (1 - std::cos(0.02 * static_cast<double>(k)));
+    c.position()[elbow] = k % 60 == 11 ? 4.0 : 0.4 * (1 - std::cos(0.02 * static_cast<double>(k)));
+    if (k % 70 == 13) c.position()[elbow] = std::nan("");  // rejected as invalid
+    if (k % 90 == 17) commands[k].writer[15] = 1;          // from a foreign writer: rejected
     msg::StageStamps s;
     s.capture_ns(1);
     c.stamps(s);
@@ -111,6 +113,8 @@ TEST(PlantAllocation, TheNodeCoresStepAllocatesNothing) {
   // every branch was taken
   const PlantCounters& counters = core.counters();
   EXPECT_GT(counters.rejected, 0u);
+  EXPECT_GT(counters.foreign, 0u);
+  EXPECT_GT(counters.invalid, 0u);
   EXPECT_GT(counters.clamped, 0u);
   EXPECT_EQ(counters.lost, 2u + counters.rejected);  // the gap, and the rejected commands (seq not taken)
   EXPECT_GT(counters.records, 100u);
