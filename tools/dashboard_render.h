@@ -230,9 +230,10 @@ inline std::string SummaryLine(const DashboardView& v) {
               static_cast<unsigned long long>(v.ik.reinitialisations));
   line += Fmt(" | limiter %s sat %llu", v.limiter.valid ? CommandStatusText(v.limiter.status) : "--",
               static_cast<unsigned long long>(v.limiter.saturations));
-  line += Fmt(" | plant err %s deg miss %llu",
+  line += Fmt(" | plant err %s deg miss %llu rejected %llu",
               Num(v.plant.tracking_error_rms.valid, render_detail::Deg(v.plant.tracking_error_rms.p50), 1, 3).c_str(),
-              static_cast<unsigned long long>(v.plant.missed_deadlines));
+              static_cast<unsigned long long>(v.plant.missed_deadlines),
+              static_cast<unsigned long long>(v.plant.commands_rejected));
   if (v.fidelity.enabled && v.fidelity.live.valid) {
     const auto& l = v.fidelity.live;
     line += Fmt(" | fidelity rms0 %.2f deg lag %.0f ms rms %.2f deg worst %s", render_detail::Deg(l.rms_zero),

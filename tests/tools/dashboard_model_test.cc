@@ -138,6 +138,7 @@ class DashboardModelTest : public ::testing::Test {
         s.seq(seq * 4 + static_cast<uint64_t>(i));
         s.tracking_error_rms(0.01);
         s.missed_deadlines(2);
+        s.commands_rejected(7);
         model.OnPlantState(s, t + 5 * kMs + i * 2500000);
       }
       if (with_latency) {
@@ -181,6 +182,17 @@ TEST_F(DashboardModelTest, RatesLatenciesAndCountersOfASteadyPipeline) {
   EXPECT_EQ(v.limiter.saturated_names, "waist_pitch,waist_yaw");
   EXPECT_EQ(v.limiter.status, msg::COMMAND_TRACKING);
   EXPECT_EQ(v.plant.missed_deadlines, 2u);
+  EXPECT_EQ(v.plant.commands_rejected, 7u);  // commands the plant did not apply (foreign, invalid)
+  bool shown = false;
+  std::string plant_line;
+  RenderOptions wide;
+  wide.cols = 300;
+  wide.rows = 60;
+  for (const auto& l : RenderScreen(v, wide)) {
+    if (l.rfind("plant ", 0) == 0) plant_line = l;
+    shown = shown || l.find("| rejected 7 |") != std::string::npos;
+  }
+  EXPECT_TRUE(shown) << plant_line;
   EXPECT_EQ(v.markers_visible, 3u);
   for (const auto& n : v.nodes) EXPECT_EQ(n.state, NodeState::kAlive) << n.name;
 }
