@@ -109,6 +109,10 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
   qos.name(options.name);  // a label for DDS tools, not a QoS policy
   // DDS Security: the participant's identity is its name (participant.h)
   security_dir_ = SecurityDir(options.security_dir);
+  if (!security_dir_.empty() && options.domain > kMaxSecureDomain) {
+    throw DdsError("domain " + std::to_string(options.domain) + ": DDS Security covers domains 0-" +
+                   std::to_string(kMaxSecureDomain) + " (tools/security/governance.xml)");
+  }
   if (!security_dir_.empty()) {
     for (const auto& [name, value] : SecurityProperties(security_dir_, options.name)) {
       qos.properties().properties().emplace_back(name, value);

@@ -52,6 +52,10 @@ std::string DdsTopicName(const std::string& name, bool ros2_names);
 /// the module "dds_" with a trailing underscore ("mimic_msgs::msg::dds_::JointCommand_").
 std::string DdsTypeName(const std::string& type, bool ros2_names);
 
+/// The largest domain id the DDS Security governance and permissions cover (tools/security; Cyclone
+/// DDS takes no larger one).
+inline constexpr int kMaxSecureDomain = 230;
+
 /// The security directory of a participant: `flag` if not empty, else $MIMIC_SECURITY_DIR; empty
 /// means no DDS Security.
 std::string SecurityDir(const std::string& flag);

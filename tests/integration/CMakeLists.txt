@@ -17,6 +17,14 @@ if(TARGET cyclone_interop_test AND TARGET mimic-cyclone-subscriber)
   target_compile_definitions(cyclone_interop_test PRIVATE
     MIMIC_CYCLONE_SUBSCRIBER="$<TARGET_FILE:mimic-cyclone-subscriber>")
   add_dependencies(cyclone_interop_test mimic-cyclone-subscriber)
+  # Cyclone's DDS Security plugins (Debian keeps them in the library's private directory)
+  find_file(MIMIC_CYCLONE_AUTH_PLUGIN libdds_security_auth.so
+    PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} /usr/lib
+    NO_DEFAULT_PATH)
+  if(MIMIC_CYCLONE_AUTH_PLUGIN)
+    get_filename_component(plugins ${MIMIC_CYCLONE_AUTH_PLUGIN} DIRECTORY)
+    target_compile_definitions(cyclone_interop_test PRIVATE MIMIC_CYCLONE_SECURITY_PLUGINS="${plugins}")
+  endif()
 endif()
 
 # Shell tests and their domains; each names the executables it needs in <build>/bin.

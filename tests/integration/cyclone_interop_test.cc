@@ -524,6 +524,62 @@ TEST_F(CycloneInterop, AnUnauthenticatedCycloneSubscriberGetsNothingFromASecureS
   EXPECT_GE(observed.load(), kSamples) << "the secure set itself did not talk";
 }
 
+// And a Cyclone DDS subscriber with a certificate of the set (mimic-observer: it may read every
+// topic) and Cyclone's own DDS Security plugins gets the secure set's samples, every field equal.
+TEST_F(CycloneInterop, AnAuthenticatedCycloneSubscriberGetsTheSecureSetsSamples) {
+#ifndef MIMIC_CYCLONE_SECURITY_PLUGINS
+  GTEST_SKIP() << "Cyclone DDS's security plugins (libdds_security_*.so) not found at configure time";
+#else
+  constexpr int kDomain = 84;
+  const std::string security = (dir_ / "security").string();
+  ASSERT_TRUE(MakeSecurityFiles(security)) << "tools/security/make_certs.sh failed: see " << security << ".log";
+  // Cyclone's security configuration, beside the loopback one
+  const std::string plugins = MIMIC_CYCLONE_SECURITY_PLUGINS;
+  const std::string id = security + "/mimic-observer/";
+  const std::filesystem::path config = dir_ / "cyclonedds-security.xml";
+  std::ofstream(config) << "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\"><Security>"
+                        << "<Authentication><Library path=\"" << plugins << "/libdds_security_auth.so\" "
+                        << "initFunction=\"init_authentication\" finalizeFunction=\"finalize_authentication\"/>"
+                        << "<IdentityCA>file:" << security << "/ca.cert.pem</IdentityCA>"
+                        << "<IdentityCertificate>file:" << id << "cert.pem</IdentityCertificate>"
+                        << "<PrivateKey>file:" << id << "key.pem</PrivateKey></Authentication>"
+                        << "<AccessControl><Library path=\"" << plugins << "/libdds_security_ac.so\" "
+                        << "initFunction=\"init_access_control\" finalizeFunction=\"finalize_access_control\"/>"
+                        << "<PermissionsCA>file:" << security << "/ca.cert.pem</PermissionsCA>"
+                        << "<Governance>file:" << security << "/governance.p7s</Governance>"
+                        << "<Permissions>file:" << id << "permissions.p7s</Permissions></AccessControl>"
+                        << "<Cryptographic><Library path=\"" << plugins << "/libdds_security_crypto.so\" "
+                        << "initFunction=\"init_crypto\" finalizeFunction=\"finalize_crypto\"/></Cryptographic>"
+                        << "</Security></Domain></CycloneDDS>\n";
+  auto secure = [&](const std::string& identity) {
+    ParticipantOptions o = Udp(kDomain, identity);
+    o.security_dir = security;
+    return o;
+  };
+  Participant replayer(secure("mimic-replayer"));
+  Writer<MarkersTopic> markers(replayer);
+  std::vector<std::string> argv = {kSubscriber, "--domain", std::to_string(kDomain), "--topics", "markers",
+                                   "--format", "values", "--count", std::to_string(kSamples), "--duration",
+                                   std::to_string(kWaitSeconds)};
+  Process sub(argv, {"CYCLONEDDS_URI=" + kCycloneConfig + ",file://" + config.string()},
+              (dir_ / "cyclone_secure.log").string());
+  ASSERT_TRUE(WaitForMatches(sub, {"markers"})) << sub.Output().substr(0, 4000);
+  std::map<std::string, std::map<uint64_t, std::string>> sent;
+  const int64_t deadline = MonotonicNs() + SecondsToNs(kWaitSeconds);
+  for (uint64_t k = 0; !sub.Exited() && MonotonicNs() < deadline; ++k) {
+    const auto f = Markers(k);
+    sent["markers"][k] = Values(f);
+    markers.Write(f);
+    SleepUntilNs(MonotonicNs() + 10'000'000);
+  }
+  ASSERT_TRUE(sub.Exited()) << "no " << kSamples << " samples of each topic within " << kWaitSeconds << " s:\n"
+                            << sub.Output().substr(0, 4000);
+  EXPECT_EQ(sub.status(), 0);
+  const auto counts = CheckLines(sub, sent);
+  EXPECT_GE(counts.count("markers") ? counts.at("markers") : 0, kSamples);
+#endif
+}
+
 TEST(TopicNaming, Ros2NamesAreRos2sMangling) {
   EXPECT_EQ(DdsTopicName("mimic/joint_command", true), "rt/mimic/joint_command");
   EXPECT_EQ(DdsTopicName("mimic/joint_command", false), "mimic/joint_command");

@@ -255,6 +255,15 @@ TEST_F(Security, ANodeWithoutItsFilesSaysWhichIsMissing) {
 }
 
 
+TEST_F(Security, DomainsAbove230AreRefusedWithSecurity) {
+  try {
+    Participant p(Secure(231, "mimic-observer"));
+    FAIL() << "a secure participant on domain 231 was created";
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("domains 0-230"), std::string::npos) << e.what();
+  }
+}
+
 // Without security: a mimic-plant process, its limiter (the first writer it hears) and a foreign
 // writer in another participant, writing commands numbered from 10^9 with NaN and absurd targets
 // between the limiter's: the plant applies only the limiter's, rejects and counts the foreign ones

@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  mimic's DDS Security governance (OMG DDS Security 1.1, section 9.4.1.2), for every domain a node
-  accepts (0-232). tools/security/make_certs.sh signs it with the set's CA (openssl smime) into
+  mimic's DDS Security governance (OMG DDS Security 1.1, section 9.4.1.2), for domains 0-230 (the
+  nodes accept 0-232, but Cyclone DDS 0.10 rejects a governance or permissions document naming a
+  domain above 230, its largest). tools/security/make_certs.sh signs it with the set's CA (openssl smime) into
   governance.p7s; the nodes load the signed copy.
 
   * No unauthenticated participant joins (PKI-DH with a certificate of the set's CA), and joining
@@ -15,7 +16,7 @@
   <domain_access_rules>
     <domain_rule>
       <domains>
-        <id_range><min>0</min><max>232</max></id_range>
+        <id_range><min>0</min><max>230</max></id_range>
       </domains>
       <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
       <enable_join_access_control>true</enable_join_access_control>

@@ -95,7 +95,7 @@ permissions_xml() {  # IDENTITY PUBLISH SUBSCRIBE
       </validity>
       <allow_rule>
         <domains>
-          <id_range><min>0</min><max>232</max></id_range>
+          <id_range><min>0</min><max>230</max></id_range>
         </domains>
 XML
   if [ -n "$2" ] && [ "$2" != - ]; then
