@@ -4,6 +4,7 @@
 ///   --transport shm|udp one host or across hosts (UDPv4)
 ///   --shared-memory B   with shm: through shared memory (true) or loopback UDP (false, default)
 ///   --qos FILE          QoS profiles (default $MIMIC_QOS_FILE or nodes/qos/mimic_qos.xml)
+///   --secure DIR        DDS Security with the files of DIR (default $MIMIC_SECURITY_DIR; none if unset)
 ///   --status-period S   seconds between status lines (0: none)
 ///   --duration S        stop by itself after S seconds (0: run until SIGINT/SIGTERM)
 
