@@ -12,16 +12,21 @@
 namespace {
 
 constexpr const char* kUsage = R"(usage: mimic-synth --out DIR [--dance-seconds S] [--rom-seconds S] [--rate HZ]
+                   [--performer SEED] [--capped-rom]
 
 Writes the synthetic performer (DB's structure scaled to a 1.74 m person, 46 markers) and its
 trials into DIR:
-  zero.c3d, tpose.c3d   3 s standing in DB's zero pose / in a T-pose
-  rom.c3d               range of motion: head, torso, each arm, each leg in turn, then all
+  zero.c3d, tpose.c3d   3 s standing in DB's zero pose / in a T-pose, swaying about the ankles
+  rom.c3d               range of motion: head, torso, each arm, each leg in turn, then all; the
+                        shoulders to 180 deg flexion and abduction (--capped-rom: 120 and 75 deg)
   dance.c3d             an expressive dance-like sequence (default 64 s), the default clip
   truth.yaml            the true performer model (the format mimic-calibrate writes)
   truth.urdf            the true model as a URDF
   *_truth.csv           per trial: frame, time, root pose, the 30 joint angles
 Marker positions are exact (no noise, no occlusion): the replayer adds those.
+--performer SEED (> 0) writes a random performer instead: height 1.55-1.95 m, every segment
++-10 % on each side independently, every mocap axis up to 15 mm off its link origin, limb markers
+3-6 cm off the bone.
 )";
 
 }  // namespace
@@ -29,6 +34,8 @@ Marker positions are exact (no noise, no occlusion): the replayer adds those.
 int main(int argc, char** argv) {
   std::string out;
   double dance_seconds = 64.0, rom_seconds = 20.0, rate = 120.0;
+  uint64_t performer = 0;
+  bool capped_rom = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto number = [&]() {
@@ -54,6 +61,10 @@ int main(int argc, char** argv) {
       rom_seconds = number();
     } else if (a == "--rate") {
       rate = number();
+    } else if (a == "--performer") {
+      performer = static_cast<uint64_t>(number());
+    } else if (a == "--capped-rom") {
+      capped_rom = true;
     } else {
       std::cerr << "mimic-synth: unknown option '" << a << "'\n" << kUsage;
       return 2;
@@ -66,7 +77,8 @@ int main(int argc, char** argv) {
   try {
     std::filesystem::create_directories(out);
     const mimic::KinematicModel db = mimic::KinematicModel::Db();
-    const mimic::PerformerModel truth = mimic::MakeSyntheticPerformer(db);
+    const mimic::PerformerModel truth = mimic::MakeSyntheticPerformer(
+        db, performer == 0 ? mimic::PerformerShape{} : mimic::RandomPerformerShape(db, performer));
     struct Spec {
       const char* name;
       mimic::SyntheticMotion motion;
@@ -85,6 +97,7 @@ int main(int argc, char** argv) {
       o.rate_hz = rate;
       o.reference_pose = mimic::ReferencePose(db, s.pose);
       o.seed = s.seed;
+      o.full_range = !capped_rom;
       mimic::SyntheticTrial trial = mimic::MakeSyntheticTrial(truth, o);
       const std::string c3d = out + "/" + s.name + ".c3d";
       trial.markers.source = c3d;

@@ -12,8 +12,10 @@
 
 #include <ceres/ceres.h>
 #include <ceres/tiny_solver.h>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "core/ik/body_axis_ik.h"
 #include "core/kinematics/forward_kinematics.h"
 
 namespace mimic {
@@ -22,6 +24,38 @@ namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
 constexpr double kReinitResidual = 0.03;  // (m) RMS above which a frame's warm start is retried
 constexpr int kMinFramesPerUnknown = 3;   // usable frames needed per axis unknown
+constexpr int kMaxChainJoints = 8;        // mocap joints of one chain (DB's have 3 or 4)
+// Arun's fit of a segment needs its markers spread in a plane: the second principal standard
+// deviation of their zero positions must reach this (m), or the rotation about their line is open.
+constexpr double kMinFitSpread = 0.01;
+// A 2-3 axis decomposition is near its gimbal lock when |sin| of the middle angle exceeds this
+// (about 76 deg): the outer angles are then poorly separated by the rotation alone.
+constexpr double kSingularSine = 0.97;
+// A joint whose angle spans less than this (deg) over the trial never moved.
+constexpr double kNeverMovesDeg = 1.0;
+// The wrong-basin test (see axis_estimation.h): a chain's RMS residual is near the marker noise if
+// it is at most kBasinFactor times the noise RMS plus kBasinMargin; a frame is an outlier if its
+// RMS exceeds kFrameOutlierFactor times the noise RMS plus kFrameOutlierMargin.
+constexpr double kBasinFactor = 3.0;
+constexpr double kBasinMargin = 0.002;        // m
+constexpr double kFrameOutlierFactor = 4.0;
+constexpr double kFrameOutlierMargin = 0.003;  // m
+
+// The motion a joint makes, in the words of a range-of-motion protocol.
+std::string MotionName(const std::string& joint) {
+  const std::pair<const char*, const char*> names[] = {
+      {"shoulder_flex", "shoulder flexion"}, {"shoulder_abd", "shoulder abduction"},
+      {"shoulder_rot", "shoulder rotation"}, {"elbow", "elbow flexion"},
+      {"hip_flex", "hip flexion"},           {"hip_abd", "hip abduction"},
+      {"knee", "knee flexion"},              {"ankle", "ankle flexion"},
+      {"neck_pitch", "nodding (neck flexion)"}, {"neck_roll", "neck side bending"},
+      {"neck_yaw", "neck rotation"},         {"waist_pitch", "trunk flexion"},
+      {"waist_roll", "trunk side bending"},  {"waist_yaw", "trunk rotation"}};
+  for (const auto& [key, name] : names) {
+    if (joint.find(key) != std::string::npos) return name;
+  }
+  return joint + " motion";
+}
 
 std::string Fmt(double v, int precision = 3) {
   std::ostringstream s;
@@ -40,15 +74,25 @@ struct Side {
   std::vector<int> parent_markers;  // marker indices on the parent part (seen)
 };
 
+// A marker-bearing part of a side's chain, for the analytic IK of the initial angles: the joints
+// that enter it from the previous marker-bearing part (or the parent).
+struct Segment {
+  std::vector<int> markers;         // indices into Side::markers
+  std::vector<int> joints;          // indices into Side::joints, proximal first
+  std::vector<BodyAxisJoint> axes;  // those joints as body-axis rotations (body_axis_ik.h)
+};
+
 // One frame of one side: the parent pose and the visible chain markers.
 struct FrameObs {
   int side = 0;
   int frame = 0;
   Eigen::Isometry3d T_P = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d r_P = Eigen::Vector3d::Zero();  // T_P's rotation as a rotation vector
   std::vector<int> markers;             // indices into Side::markers
   std::vector<Eigen::Vector3d> y;       // observed world positions
   int theta_offset = 0;                 // into ChainProblem::theta_
   int cache_offset = 0;                 // first marker's slot in the caches
+  bool analytic = false;                // all angles from the analytic IK, away from gimbal lock
 };
 
 class ChainProblem;
@@ -90,10 +134,14 @@ class MarkerResidual : public ceres::CostFunction {
 class ChainProblem : public ceres::EvaluationCallback {
  public:
   ChainProblem(const KinematicModel& model, std::vector<Side> sides, const LabelledMarkers& markers,
-               const ZeroConfiguration& zero, const Eigen::VectorXd& theta_ref)
+               const ZeroConfiguration& zero, const Eigen::VectorXd& theta_ref, double margin)
       : model_(model), sides_(std::move(sides)), markers_(markers), zero_(zero), theta_ref_(theta_ref),
-        ws_(model_), ws_ref_(model_) {
+        ws_(model_), ws_ref_(model_), margin_(margin) {
     n_theta_ = static_cast<int>(sides_[0].joints.size());
+    if (n_theta_ > kMaxChainJoints) {
+      throw CalibrationError(std::string(ChainName(sides_[0].chain)) + ": " + std::to_string(n_theta_) +
+                             " mocap joints, more than the " + std::to_string(kMaxChainJoints) + " a chain may have");
+    }
     axis_.resize(2 * n_theta_);
     // the parameters start at the model's current locations (the first side's)
     for (int k = 0; k < n_theta_; ++k) {
@@ -101,6 +149,32 @@ class ChainProblem : public ceres::EvaluationCallback {
       const auto free = j.free_axes();
       axis_[2 * k] = j.q_B[free[0]];
       axis_[2 * k + 1] = j.q_B[free[1]];
+    }
+    axis_start_ = axis_;
+    theta_full_ = Eigen::VectorXd::Zero(model_.num_joints());
+    // the marker-bearing parts of each side and the joints entering each (Section 6's segments)
+    segments_.resize(sides_.size());
+    for (size_t s = 0; s < sides_.size(); ++s) {
+      const Side& side = sides_[s];
+      const std::vector<ChainStep>* previous = &model_.PathToPart(side.parent);
+      for (BodyPart part : ChainParts(side.chain)) {
+        Segment seg;
+        for (size_t k = 0; k < side.markers.size(); ++k) {
+          if (markers_.parts[side.markers[k]] == part) seg.markers.push_back(static_cast<int>(k));
+        }
+        if (seg.markers.empty()) continue;
+        const std::vector<ChainStep>& path = model_.PathToPart(part);
+        for (const ChainStep& st : path) {
+          const bool before = std::any_of(previous->begin(), previous->end(), [&](const ChainStep& p) { return p.joint == st.joint; });
+          const auto it = std::find(side.joints.begin(), side.joints.end(), st.joint);
+          if (before || it == side.joints.end()) continue;
+          const Joint& j = model_.joint(st.joint);
+          seg.joints.push_back(static_cast<int>(it - side.joints.begin()));
+          seg.axes.push_back({j.body_axis, j.n_B[j.body_axis] * st.sign, j.human_lower - margin_, j.human_upper + margin_});
+        }
+        segments_[s].push_back(std::move(seg));
+        previous = &path;
+      }
     }
   }
 
@@ -115,6 +189,8 @@ class ChainProblem : public ceres::EvaluationCallback {
   // Collects the usable frames; returns the skipped count per side.
   std::vector<int> CollectFrames(const MarkerTrial& rom, int first, int last, int step) {
     std::vector<int> skipped(sides_.size(), 0);
+    parent_ssr_.assign(sides_.size(), 0.0);
+    parent_dof_.assign(sides_.size(), 0.0);
     SetModelAxes();
     const std::vector<Eigen::Vector3d> p0 = ZeroPositions(model_, zero_, markers_, theta_ref_);
     for (size_t s = 0; s < sides_.size(); ++s) {
@@ -146,6 +222,12 @@ class ChainProblem : public ceres::EvaluationCallback {
           dst.col(k) = markers_.Position(rom, f, seen[k]);
         }
         obs.T_P.matrix() = Eigen::umeyama(src, dst, false);
+        obs.r_P = VectorFromRotation(obs.T_P.linear());
+        // the parent fit's residual: the marker noise (and skin motion) the chain's fit can reach
+        if (seen.size() > 2) {
+          parent_ssr_[s] += ((obs.T_P * src) - dst).squaredNorm();
+          parent_dof_[s] += 3.0 * static_cast<double>(seen.size()) - 6.0;
+        }
         obs.theta_offset = static_cast<int>(frames_.size()) * n_theta_;
         obs.cache_offset = slots_;
         slots_ += static_cast<int>(obs.markers.size());
@@ -153,6 +235,7 @@ class ChainProblem : public ceres::EvaluationCallback {
       }
     }
     theta_.assign(frames_.size() * n_theta_, 0.0);
+    theta_analytic_.assign(frames_.size() * n_theta_, 0.0);
     res_.assign(3 * slots_, 0.0);
     jt_.assign(3 * slots_ * n_theta_, 0.0);
     ja_.assign(3 * slots_ * 2 * n_theta_, 0.0);
@@ -185,34 +268,150 @@ class ChainProblem : public ceres::EvaluationCallback {
     return best;
   }
 
-  // Stage 1: every frame's angles with the axes held, in time order, each warm-started from the
-  // previous frame (ceres::TinySolver); frames that fit badly retry from the reference pose and 0.
-  void InitialiseAngles() {
+  // Stage 1a, the paper's Section 6 on each frame: every segment with 3 markers spread in a plane
+  // posed by Arun's fit, the angles between consecutive posed segments by the analytic IK of their
+  // body axes. A segment with 2 markers next to a posed one across a single joint (the upper arm,
+  // thigh and shank of sets like CMU's) is posed too: the joint's angle is the one that turns its
+  // two markers' direction as observed. The rotations depend on no axis location, so these angles
+  // do not inherit the starting axes' errors. Frames where a segment cannot be posed, or a
+  // decomposition is near its gimbal lock, are marked not analytic; their angles come from stage 1c.
+  void AnalyticAngles() {
+    UpdateReference();
+    for (FrameObs& o : frames_) {
+      double* theta = &theta_analytic_[o.theta_offset];
+      for (int k = 0; k < n_theta_; ++k) theta[k] = theta_ref_[sides_[o.side].joints[k]];
+      o.analytic = true;
+      const std::vector<Segment>& segs = segments_[o.side];
+      const int n = static_cast<int>(segs.size());
+      std::vector<Eigen::Matrix3d> R(n);
+      std::vector<char> posed(n, 0);
+      for (int i = 0; i < n; ++i) posed[i] = FitSegment(o, segs[i], R[i]);
+      // 2-marker segments from a posed distal neighbour, then from a posed proximal one
+      for (int i = n - 1; i >= 0; --i) {
+        if (!posed[i] && i + 1 < n && posed[i + 1] && segs[i + 1].axes.size() == 1) {
+          posed[i] = PoseFromDirection(o, segs[i], R[i + 1], segs[i + 1].axes[0], true, R[i]);
+        }
+      }
+      for (int i = 0; i < n; ++i) {
+        const bool previous_posed = i == 0 || posed[i - 1];
+        if (!posed[i] && previous_posed && segs[i].axes.size() == 1) {
+          posed[i] = PoseFromDirection(o, segs[i], i == 0 ? o.T_P.linear() : R[i - 1], segs[i].axes[0], false, R[i]);
+        }
+      }
+      // the analytic IK between consecutive posed segments
+      Eigen::Matrix3d R_world_previous = o.T_P.linear();
+      std::vector<int> pending_joints;
+      std::vector<BodyAxisJoint> pending_axes;
+      for (int i = 0; i < n; ++i) {
+        const Segment& seg = segs[i];
+        pending_joints.insert(pending_joints.end(), seg.joints.begin(), seg.joints.end());
+        pending_axes.insert(pending_axes.end(), seg.axes.begin(), seg.axes.end());
+        if (!posed[i]) continue;
+        if (!pending_axes.empty()) {
+          const Eigen::Matrix3d Rrel = R_world_previous.transpose() * R[i];
+          double angles[3] = {0.0, 0.0, 0.0};
+          if (pending_axes.size() > 3 || !SolveBodyAxisJoints(pending_axes, Rrel, angles)) {
+            o.analytic = false;
+          } else {
+            for (size_t a = 0; a < pending_joints.size(); ++a) theta[pending_joints[a]] = angles[a];
+            if (pending_axes.size() >= 2) {
+              // Tait-Bryan middle angle: |R(i, k)| is |sin| of it (k: third axis or the dropped one)
+              const int ai = pending_axes[0].axis, aj = pending_axes[1].axis;
+              const int ak = pending_axes.size() == 3 ? pending_axes[2].axis : 3 - ai - aj;
+              if (std::abs(Rrel(ai, ak)) > kSingularSine) o.analytic = false;
+            }
+          }
+        }
+        pending_joints.clear();
+        pending_axes.clear();
+        R_world_previous = R[i];
+      }
+      if (!pending_axes.empty()) o.analytic = false;  // the last joints entered no posed segment
+    }
+  }
+  int AnalyticFrames(int s) const {
+    return static_cast<int>(std::count_if(frames_.begin(), frames_.end(), [&](const FrameObs& o) { return o.side == s && o.analytic; }));
+  }
+
+  // Stage 1b: the axis locations that best fit the analytic frames with their angles held. With the
+  // angles held the markers are affine in the axis locations (every exp(theta xi) maps a point p to
+  // R p + (I - R) q), so this is linear least squares: one Gauss-Newton step solves it.
+  // The weak prior of Solve keeps unexcited directions at their start.
+  void AxesFromAnalyticAngles(double axis_prior_sigma, double robust_loss) {
+    std::copy(theta_analytic_.begin(), theta_analytic_.end(), theta_.begin());
+    const int na = 2 * n_theta_;
+    // with a robust loss, iteratively reweighted (Huber weights of the markers' residuals)
+    const int rounds = robust_loss > 0 ? 4 : 1;
+    for (int round = 0; round < rounds; ++round) {
+      SetModelAxes();
+      UpdateReference();
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(na, na);
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(na);
+      double ssr = 0.0;
+      int n = 0;
+      for (const FrameObs& o : frames_) {
+        if (!o.analytic) continue;
+        EvaluateFrame(o, &theta_[o.theta_offset], true);
+        for (size_t m = 0; m < o.markers.size(); ++m) {
+          const int slot = o.cache_offset + static_cast<int>(m);
+          const Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>> Ja(&ja_[3 * slot * na], 3, na);
+          const Eigen::Map<const Eigen::Vector3d> r(&res_[3 * slot]);
+          const double e = r.norm();
+          const double w = robust_loss > 0 && e > robust_loss ? robust_loss / e : 1.0;
+          H.noalias() += w * Ja.transpose() * Ja;
+          g.noalias() += w * Ja.transpose() * r;
+          ssr += r.squaredNorm();
+          ++n;
+        }
+      }
+      if (n == 0) return;
+      const Eigen::Map<const Eigen::VectorXd> a(axis_.data(), na), a0(axis_start_.data(), na);
+      const double rms = std::sqrt(ssr / n);
+      const double w = axis_prior_sigma > 0 ? std::pow(std::max(rms, 1e-5) / axis_prior_sigma, 2) : 1e-12;
+      H.diagonal().array() += w;
+      g += w * (a - a0);
+      const Eigen::VectorXd delta = -H.ldlt().solve(g);
+      if (!delta.allFinite()) break;
+      for (int i = 0; i < na; ++i) axis_[i] += delta[i];
+    }
+    evaluated_ = false;
+  }
+
+  // Stage 1c: every frame's angles. An analytic frame keeps its analytic angles; any other is
+  // fitted with the axes held (ceres::TinySolver), in time order, from the previous frame's angles
+  // and from its own analytic ones (which hold the right rotation near a gimbal lock), the better
+  // fit kept; frames that still fit badly retry from the reference pose and 0. With
+  // `use_analytic` false every frame is warm-started from the previous one (the fallback fit).
+  void FitAngles(bool use_analytic) {
     SetModelAxes();
     UpdateReference();
     std::vector<double> previous(sides_.size() * n_theta_, 0.0);
     for (size_t s = 0; s < sides_.size(); ++s) {
       for (int k = 0; k < n_theta_; ++k) previous[s * n_theta_ + k] = theta_ref_[sides_[s].joints[k]];
     }
+    Eigen::VectorXd x, best;
     for (FrameObs& o : frames_) {
-      FrameFunctor fn{this, &o};
-      ceres::TinySolver<FrameFunctor> solver;
-      solver.options.max_num_iterations = 30;
-      auto solve_from = [&](const Eigen::VectorXd& start, Eigen::VectorXd& out) {
-        out = start;
-        solver.Solve(fn, &out);
-        Clamp(o.side, out);
-        Eigen::VectorXd r(fn.NumResiduals());
-        fn(out.data(), r.data(), nullptr);
-        return std::sqrt(r.squaredNorm() / o.markers.size());
-      };
-      Eigen::VectorXd x, best;
-      double best_rms = solve_from(Eigen::Map<Eigen::VectorXd>(&previous[o.side * n_theta_], n_theta_), best);
+      const Eigen::Map<const Eigen::VectorXd> warm(&previous[o.side * n_theta_], n_theta_);
+      const Eigen::Map<const Eigen::VectorXd> analytic(&theta_analytic_[o.theta_offset], n_theta_);
+      if (use_analytic && o.analytic) {
+        // the analytic angles are already at the noise level: stage 2 refines them
+        std::copy(analytic.data(), analytic.data() + n_theta_, &theta_[o.theta_offset]);
+        std::copy(analytic.data(), analytic.data() + n_theta_, &previous[o.side * n_theta_]);
+        continue;
+      }
+      double best_rms = SolveFrame(o, warm, best);
+      if (use_analytic) {
+        const double rms = SolveFrame(o, analytic, x);
+        if (rms < best_rms) {
+          best_rms = rms;
+          best = x;
+        }
+      }
       if (best_rms > kReinitResidual) {
         Eigen::VectorXd ref(n_theta_);
         for (int k = 0; k < n_theta_; ++k) ref[k] = theta_ref_[sides_[o.side].joints[k]];
         for (const Eigen::VectorXd& start : {ref, Eigen::VectorXd(Eigen::VectorXd::Zero(n_theta_))}) {
-          const double rms = solve_from(start, x);
+          const double rms = SolveFrame(o, start, x);
           if (rms < best_rms) {
             best_rms = rms;
             best = x;
@@ -222,6 +421,104 @@ class ChainProblem : public ceres::EvaluationCallback {
       std::copy(best.data(), best.data() + n_theta_, &theta_[o.theta_offset]);
       std::copy(best.data(), best.data() + n_theta_, &previous[o.side * n_theta_]);
     }
+    evaluated_ = false;
+  }
+
+  // The median over a side's frames of the frame RMS (m) at the current caches.
+  double MedianFrameRms(int s) const {
+    std::vector<double> rms;
+    for (const FrameObs& o : frames_) {
+      if (o.side == s) rms.push_back(FrameRms(o));
+    }
+    if (rms.empty()) return 0.0;
+    std::nth_element(rms.begin(), rms.begin() + rms.size() / 2, rms.end());
+    return rms[rms.size() / 2];
+  }
+
+  // Frames whose RMS (at the current caches) exceeds their side's `threshold` (m): each re-solved
+  // with the axes held from its analytic angles, its neighbours' angles, the reference pose and 0;
+  // the best fit kept. Returns how many frames improved.
+  int ResolveOutlierFrames(const std::vector<double>& threshold) {
+    PrepareForEvaluation(false, true);
+    std::vector<int> outliers;
+    std::vector<double> before, now;
+    for (size_t f = 0; f < frames_.size(); ++f) {
+      const double rms = FrameRms(frames_[f]);
+      if (rms > threshold[frames_[f].side]) {
+        outliers.push_back(static_cast<int>(f));
+        before.push_back(rms);
+      }
+    }
+    now = before;
+    // forward, then backward: a frame put right helps its neighbour in a run of bad frames
+    Eigen::VectorXd x, best;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (size_t n = 0; n < outliers.size(); ++n) {
+        const size_t idx = pass == 0 ? n : outliers.size() - 1 - n;
+        const int f = outliers[idx];
+        FrameObs& o = frames_[f];
+        if (now[idx] <= threshold[o.side]) continue;
+        std::vector<Eigen::VectorXd> starts;
+        starts.push_back(Eigen::Map<const Eigen::VectorXd>(&theta_analytic_[o.theta_offset], n_theta_));
+        for (int nb : {f - 1, f + 1}) {
+          if (nb >= 0 && nb < static_cast<int>(frames_.size()) && frames_[nb].side == o.side) {
+            starts.push_back(Eigen::Map<const Eigen::VectorXd>(&theta_[frames_[nb].theta_offset], n_theta_));
+          }
+        }
+        Eigen::VectorXd ref(n_theta_);
+        for (int k = 0; k < n_theta_; ++k) ref[k] = theta_ref_[sides_[o.side].joints[k]];
+        starts.push_back(ref);
+        starts.push_back(Eigen::VectorXd::Zero(n_theta_));
+        double best_rms = SolveFrame(o, Eigen::Map<const Eigen::VectorXd>(&theta_[o.theta_offset], n_theta_), best);
+        for (const Eigen::VectorXd& start : starts) {
+          const double rms = SolveFrame(o, start, x);
+          if (rms < best_rms) {
+            best_rms = rms;
+            best = x;
+          }
+        }
+        now[idx] = best_rms;
+        std::copy(best.data(), best.data() + n_theta_, &theta_[o.theta_offset]);
+      }
+    }
+    int improved = 0;
+    for (size_t n = 0; n < outliers.size(); ++n) improved += now[n] < 0.5 * before[n];
+    evaluated_ = false;
+    PrepareForEvaluation(false, true);  // caches at the new angles
+    return improved;
+  }
+
+  // The noise RMS of a side's markers (m): the parent fits' per-coordinate noise, as the 3-D RMS of
+  // a fit with n_theta angles per frame.
+  double NoiseRms(int s) const {
+    if (parent_dof_[s] <= 0) return 0.0;
+    const double sigma2 = parent_ssr_[s] / parent_dof_[s];
+    double markers = 0.0;
+    int frames = 0;
+    for (const FrameObs& o : frames_) {
+      if (o.side != s) continue;
+      markers += static_cast<double>(o.markers.size());
+      ++frames;
+    }
+    const double per_frame = frames ? markers / frames : 1.0;
+    return std::sqrt(3.0 * sigma2 * std::max(0.1, 1.0 - n_theta_ / (3.0 * per_frame)));
+  }
+
+  // The state a restart may have to return to.
+  struct State {
+    std::vector<double> axis, theta;
+  };
+  State Save() const { return {axis_, theta_}; }
+  void Restore(const State& st) {
+    axis_ = st.axis;
+    theta_ = st.theta;
+    evaluated_ = false;
+    PrepareForEvaluation(false, true);
+  }
+  // Back to the starting axes (the fallback fit).
+  void ResetAxes() {
+    axis_ = axis_start_;
+    evaluated_ = false;
   }
 
   // Stage 2: axes and all angles together.
@@ -243,7 +540,7 @@ class ChainProblem : public ceres::EvaluationCallback {
         marker_sigma = std::max(marker_sigma, 1e-5);
         evaluated_ = false;
       }
-      problem.AddResidualBlock(new AxisPrior(axis_, opt.axis_prior_sigma / marker_sigma), nullptr, axis_.data());
+      problem.AddResidualBlock(new AxisPrior(axis_start_, opt.axis_prior_sigma / marker_sigma), nullptr, axis_.data());
     }
     for (const FrameObs& o : frames_) {
       double* theta = &theta_[o.theta_offset];
@@ -325,12 +622,13 @@ class ChainProblem : public ceres::EvaluationCallback {
     return static_cast<int>(std::count_if(frames_.begin(), frames_.end(), [&](const FrameObs& o) { return o.side == s; }));
   }
 
-  void PrepareForEvaluation(bool /*evaluate_jacobians*/, bool new_evaluation_point) override {
-    if (!new_evaluation_point && evaluated_) return;
+  void PrepareForEvaluation(bool evaluate_jacobians, bool new_evaluation_point) override {
+    if (!new_evaluation_point && evaluated_ && (jacobians_evaluated_ || !evaluate_jacobians)) return;
     SetModelAxes();
     UpdateReference();
-    for (const FrameObs& o : frames_) EvaluateFrame(o, &theta_[o.theta_offset], true);
+    for (const FrameObs& o : frames_) EvaluateFrame(o, &theta_[o.theta_offset], evaluate_jacobians);
     evaluated_ = true;
+    jacobians_evaluated_ = evaluate_jacobians;
   }
 
   const double* res(int slot) const { return &res_[3 * slot]; }
@@ -339,6 +637,8 @@ class ChainProblem : public ceres::EvaluationCallback {
 
  private:
   // Functor of ceres::TinySolver for one frame's angles with the axes held.
+  // TinySolver has no bounds: the angles are theta = mid + half sin(phi), inside the bounds for
+  // every phi (a solution at a bound is approached, not crossed).
   struct FrameFunctor {
     using Scalar = double;
     enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = Eigen::Dynamic };
@@ -346,21 +646,112 @@ class ChainProblem : public ceres::EvaluationCallback {
     FrameObs* obs;
     int NumResiduals() const { return 3 * static_cast<int>(obs->markers.size()); }
     int NumParameters() const { return problem->n_theta_; }
-    bool operator()(const double* theta, double* residuals, double* jacobian) const {
+    void Theta(const double* phi, double* theta) const {
+      for (int k = 0; k < problem->n_theta_; ++k) {
+        const double lo = problem->Lower(obs->side, k), hi = problem->Upper(obs->side, k);
+        theta[k] = 0.5 * (lo + hi) + 0.5 * (hi - lo) * std::sin(phi[k]);
+      }
+    }
+    void Phi(const double* theta, double* phi) const {
+      for (int k = 0; k < problem->n_theta_; ++k) {
+        const double lo = problem->Lower(obs->side, k), hi = problem->Upper(obs->side, k);
+        phi[k] = std::asin(std::clamp((2.0 * theta[k] - lo - hi) / (hi - lo), -1.0, 1.0));
+      }
+    }
+    bool operator()(const double* phi, double* residuals, double* jacobian) const {
+      double theta[kMaxChainJoints];
+      Theta(phi, theta);
       problem->EvaluateFrame(*obs, theta, jacobian != nullptr);
       const int n = NumResiduals();
       std::copy(&problem->res_[3 * obs->cache_offset], &problem->res_[3 * obs->cache_offset] + n, residuals);
       if (jacobian) {
         // cache rows are row-major per marker (3 x n_theta); TinySolver wants column-major (n x n_theta)
-        for (int row = 0; row < n; ++row) {
-          for (int k = 0; k < problem->n_theta_; ++k) {
-            jacobian[k * n + row] = problem->jt_[(3 * obs->cache_offset + row) * problem->n_theta_ + k];
+        for (int k = 0; k < problem->n_theta_; ++k) {
+          const double dtheta = 0.5 * (problem->Upper(obs->side, k) - problem->Lower(obs->side, k)) * std::cos(phi[k]);
+          for (int row = 0; row < n; ++row) {
+            jacobian[k * n + row] = problem->jt_[(3 * obs->cache_offset + row) * problem->n_theta_ + k] * dtheta;
           }
         }
       }
       return true;
     }
   };
+  double Lower(int s, int k) const { return model_.joint(sides_[s].joints[k]).human_lower - margin_; }
+  double Upper(int s, int k) const { return model_.joint(sides_[s].joints[k]).human_upper + margin_; }
+
+  // Arun's fit of a segment's visible markers (zero positions to observed): its rotation in the
+  // world. False when fewer than 3 are seen or they do not spread in a plane.
+  bool FitSegment(const FrameObs& o, const Segment& seg, Eigen::Matrix3d& R_world_seg) const {
+    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 16> src(3, 0), dst(3, 0);
+    for (size_t m = 0; m < o.markers.size() && src.cols() < 16; ++m) {
+      if (std::find(seg.markers.begin(), seg.markers.end(), o.markers[m]) == seg.markers.end()) continue;
+      src.conservativeResize(3, src.cols() + 1);
+      dst.conservativeResize(3, dst.cols() + 1);
+      src.col(src.cols() - 1) = p0_[sides_[o.side].markers[o.markers[m]]];
+      dst.col(dst.cols() - 1) = o.y[m];
+    }
+    if (src.cols() < 3) return false;
+    const Eigen::Vector3d mean = src.rowwise().mean();
+    const Eigen::Matrix3d cov = (src.colwise() - mean) * (src.colwise() - mean).transpose() / static_cast<double>(src.cols());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov, Eigen::EigenvaluesOnly);
+    if (std::sqrt(std::max(eig.eigenvalues()[1], 0.0)) < kMinFitSpread) return false;
+    R_world_seg = Eigen::umeyama(src, dst, false).topLeftCorner<3, 3>();
+    return true;
+  }
+
+  // Poses a segment from the direction between its first and last visible markers and a posed
+  // neighbour across a single body-axis joint `joint`: `distal` (the neighbour is the next segment,
+  // R_world_next = R_world_seg * A) or proximal (R_world_seg = R_world_previous * A), A the joint's
+  // rotation. False with fewer than 2 markers seen or a direction too near the joint's axis.
+  bool PoseFromDirection(const FrameObs& o, const Segment& seg, const Eigen::Matrix3d& R_world_neighbour,
+                         const BodyAxisJoint& joint, bool distal, Eigen::Matrix3d& R_world_seg) const {
+    int first = -1, last = -1;
+    for (size_t m = 0; m < o.markers.size(); ++m) {
+      if (std::find(seg.markers.begin(), seg.markers.end(), o.markers[m]) == seg.markers.end()) continue;
+      if (first < 0) first = static_cast<int>(m);
+      last = static_cast<int>(m);
+    }
+    if (first < 0 || first == last) return false;
+    const std::vector<int>& side_markers = sides_[o.side].markers;
+    const Eigen::Vector3d u = p0_[side_markers[o.markers[last]]] - p0_[side_markers[o.markers[first]]];  // in B
+    const Eigen::Vector3d w = R_world_neighbour.transpose() * (o.y[last] - o.y[first]);  // in the neighbour
+    // the rotation about the joint's axis that takes u to w (distal: w to u), in the plane normal to it
+    const Eigen::Vector3d axis = Eigen::Vector3d::Unit(joint.axis);
+    const Eigen::Vector3d from = (distal ? w : u) - axis * axis.dot(distal ? w : u);
+    const Eigen::Vector3d to = (distal ? u : w) - axis * axis.dot(distal ? u : w);
+    if (from.norm() < kMinFitSpread || to.norm() < kMinFitSpread) return false;
+    const double phi = std::atan2(from.cross(to).dot(axis), from.dot(to));
+    const Eigen::Matrix3d A = Eigen::AngleAxisd(phi, axis).toRotationMatrix();
+    R_world_seg = distal ? Eigen::Matrix3d(R_world_neighbour * A.transpose()) : Eigen::Matrix3d(R_world_neighbour * A);
+    return true;
+  }
+
+  // One frame's angles from `start` with the axes held (TinySolver, clamped to the bounds); returns
+  // the frame's RMS marker residual (m).
+  double SolveFrame(FrameObs& o, const Eigen::Ref<const Eigen::VectorXd>& start, Eigen::VectorXd& out) {
+    FrameFunctor fn{this, &o};
+    ceres::TinySolver<FrameFunctor> solver;
+    solver.options.max_num_iterations = 30;
+    // start a little inside the bounds: sin has no slope at them
+    out = start;
+    for (int k = 0; k < n_theta_; ++k) {
+      const double inset = 1e-3 * (Upper(o.side, k) - Lower(o.side, k));
+      out[k] = std::clamp(out[k], Lower(o.side, k) + inset, Upper(o.side, k) - inset);
+    }
+    phi_.resize(n_theta_);
+    fn.Phi(out.data(), phi_.data());
+    solver.Solve(fn, &phi_);
+    fn.Theta(phi_.data(), out.data());
+    frame_res_.resize(fn.NumResiduals());
+    fn(phi_.data(), frame_res_.data(), nullptr);
+    return std::sqrt(frame_res_.squaredNorm() / o.markers.size());
+  }
+
+  // A frame's RMS marker residual (m) at the current caches.
+  double FrameRms(const FrameObs& o) const {
+    const Eigen::Map<const Eigen::VectorXd> r(&res_[3 * o.cache_offset], 3 * static_cast<int>(o.markers.size()));
+    return std::sqrt(r.squaredNorm() / o.markers.size());
+  }
 
   Eigen::Vector3d AxisPoint(const Side& side, int k) const {
     const Joint& j = model_.joint(side.joints[k]);
@@ -413,10 +804,10 @@ class ChainProblem : public ceres::EvaluationCallback {
   // Residuals and Jacobian blocks of one frame's markers into the caches.
   void EvaluateFrame(const FrameObs& o, const double* theta, bool jacobians) {
     const Side& side = sides_[o.side];
-    Eigen::VectorXd full = Eigen::VectorXd::Zero(model_.num_joints());
-    for (int k = 0; k < n_theta_; ++k) full[side.joints[k]] = theta[k];
+    theta_full_.setZero();
+    for (int k = 0; k < n_theta_; ++k) theta_full_[side.joints[k]] = theta[k];
     // non-mocap joints on the chain (wrists) stay at 0; the parent's own path is at 0 so E_parent = I
-    UpdateKinematics(model_, VectorFromRotation(o.T_P.linear()), o.T_P.translation(), full, ws_);
+    UpdateKinematics(model_, o.r_P, o.T_P.translation(), theta_full_, ws_);
     const int nj = model_.num_joints();
     const int K = static_cast<int>(o.markers.size());
     points_.resize(K);
@@ -424,16 +815,25 @@ class ChainProblem : public ceres::EvaluationCallback {
       const int i = side.markers[o.markers[m]];
       points_[m] = {model_.PartLink(markers_.parts[i]), p0_[i]};
     }
-    p_.resize(3 * K);
-    J_.resize(3 * K, 3 * nj);
-    PointsAndJacobian(model_, ws_, points_, p_, J_, {.theta = 0, .axis = nj});
+    if (!jacobians) {
+      for (int m = 0; m < K; ++m) {
+        const double sqrt_w = std::sqrt(markers_.weight(side.markers[o.markers[m]]));  // sqrt(w_i) (h_i - y_i)
+        const Eigen::Vector3d r = sqrt_w * (PointInWorld(ws_, points_[m]) - o.y[m]);
+        std::copy(r.data(), r.data() + 3, &res_[3 * (o.cache_offset + m)]);
+      }
+      return;
+    }
+    if (p_.size() < 3 * K) {
+      p_.resize(3 * K);
+      J_.resize(3 * K, 3 * nj);
+    }
+    PointsAndJacobian(model_, ws_, points_, p_.head(3 * K), J_.topRows(3 * K), {.theta = 0, .axis = nj});
     for (int m = 0; m < K; ++m) {
       const int slot = o.cache_offset + m;
       const int i = side.markers[o.markers[m]];
       const double sqrt_w = std::sqrt(markers_.weight(i));  // the residual is sqrt(w_i) (h_i - y_i)
       const Eigen::Vector3d r = sqrt_w * (p_.segment<3>(3 * m) - o.y[m]);
       std::copy(r.data(), r.data() + 3, &res_[3 * slot]);
-      if (!jacobians) continue;
       const Eigen::Matrix3d R_world_E = o.T_P.linear() * ws_.E[points_[m].link].linear();
       for (int k = 0; k < n_theta_; ++k) {
         const int j = side.joints[k];
@@ -457,13 +857,6 @@ class ChainProblem : public ceres::EvaluationCallback {
     }
   }
 
-  void Clamp(int s, Eigen::VectorXd& x) const {
-    for (int k = 0; k < n_theta_; ++k) {
-      const Joint& j = model_.joint(sides_[s].joints[k]);
-      x[k] = std::clamp(x[k], j.human_lower - margin_, j.human_upper + margin_);
-    }
-  }
-
   KinematicModel model_;
   std::vector<Side> sides_;
   const LabelledMarkers& markers_;
@@ -471,9 +864,12 @@ class ChainProblem : public ceres::EvaluationCallback {
   Eigen::VectorXd theta_ref_;
   KinematicsWorkspace ws_, ws_ref_;
   int n_theta_ = 0;
-  std::vector<double> axis_;
+  std::vector<double> axis_, axis_start_;
+  std::vector<std::vector<Segment>> segments_;  // per side
   std::vector<FrameObs> frames_;
-  std::vector<double> theta_;
+  std::vector<double> theta_, theta_analytic_;
+  std::vector<double> parent_ssr_, parent_dof_;  // per side: the parent fits' squared residuals, degrees of freedom
+  Eigen::VectorXd theta_full_, frame_res_, phi_;
   int slots_ = 0;
   std::vector<double> res_, jt_, ja_;  // per marker slot: 3, 3 x n_theta, 3 x 2 n_theta (row-major)
   std::vector<Eigen::Vector3d> p0_;
@@ -481,9 +877,7 @@ class ChainProblem : public ceres::EvaluationCallback {
   std::vector<BodyPoint> points_;
   Eigen::VectorXd p_;
   Eigen::MatrixXd J_;
-  bool evaluated_ = false;
-
- public:
+  bool evaluated_ = false, jacobians_evaluated_ = false;
   double margin_ = 0.0;  // rad, widening of the human limits
 };
 
@@ -592,49 +986,133 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
     for (size_t p = next++; p < problems.size(); p = next++) {
       try {
         const auto t0 = std::chrono::steady_clock::now();
-        ChainProblem problem(model, problems[p], markers, zero, theta_ref);
-        problem.margin_ = opt.limit_margin_deg / kRadToDeg;
+        ChainProblem problem(model, problems[p], markers, zero, theta_ref, opt.limit_margin_deg / kRadToDeg);
         const std::vector<int> skipped = problem.CollectFrames(rom, first, last, opt.frame_step);
         const int unknowns = 2 * problem.n_theta();
-        for (size_t s = 0; s < problem.sides().size(); ++s) {
+        const int num_sides = static_cast<int>(problem.sides().size());
+        auto motions = [&](const Side& side) {
+          std::string out;
+          for (size_t k = 0; k < side.joints.size(); ++k) {
+            out += (k == 0 ? "" : (k + 1 == side.joints.size() ? " and " : ", ")) + MotionName(model.joint(side.joints[k]).name);
+          }
+          return out;
+        };
+        for (int s = 0; s < num_sides; ++s) {
           const std::string name(ChainName(problem.sides()[s].chain));
-          const int used = problem.UsedFrames(static_cast<int>(s));
+          const int used = problem.UsedFrames(s);
           if (used < kMinFramesPerUnknown * unknowns) {
             throw CalibrationError(where + ": chain " + name + " is usable in only " + std::to_string(used) +
                                    " frames (" + std::to_string(skipped[s]) + " skipped for too few markers); " +
                                    std::to_string(kMinFramesPerUnknown * unknowns) + " are needed");
           }
-          const double spread = problem.MotionSpread(static_cast<int>(s));
+          const double spread = problem.MotionSpread(s);
           if (spread < opt.min_chain_motion) {
             throw CalibrationError(where + ": chain " + name + " never moves (its markers stay within " +
-                                   Fmt(spread * 1000.0) + " mm of their place on the parent part): its axes are unobservable");
+                                   Fmt(spread * 1000.0) + " mm of their place on the parent part): the trial lacks " +
+                                   motions(problem.sides()[s]) + " of the " + name + ", so its axes are unobservable");
           }
         }
-        problem.InitialiseAngles();
-        const ceres::Solver::Summary summary = problem.Solve(opt);
+
+        // stage 1: analytic angles (Section 6), the axes they imply, every frame's angles with those
+        // axes; without enough analytic frames, the frames warm-started from the starting axes
+        problem.AnalyticAngles();
+        bool analytic = true;
+        for (int s = 0; s < num_sides; ++s) analytic &= problem.AnalyticFrames(s) >= kMinFramesPerUnknown * unknowns;
+        if (analytic) problem.AxesFromAnalyticAngles(opt.axis_prior_sigma, opt.robust_loss);
+        problem.FitAngles(analytic);
+        // a joint the trial never moves leaves its axis unobservable
+        for (int s = 0; s < num_sides; ++s) {
+          const Side& side = problem.sides()[s];
+          for (int k = 0; k < problem.n_theta(); ++k) {
+            const double range = problem.AngleRange(s, k) * kRadToDeg;
+            if (range < kNeverMovesDeg) {
+              const std::string joint = model.joint(side.joints[k]).name;
+              throw CalibrationError(where + ": chain " + std::string(ChainName(side.chain)) + ": " + joint + " moves " +
+                                     Fmt(range, 2) + " deg: the trial lacks " + MotionName(joint) + " of the " +
+                                     std::string(ChainName(side.chain)) + ", so its axis is unobservable");
+            }
+          }
+        }
+
+        // stage 2, then the wrong-basin test: frames far above the noise re-solved from other
+        // starts; a chain still far above it refitted from the starting axes, the better fit kept
+        std::vector<double> noise(num_sides);
+        for (int s = 0; s < num_sides; ++s) noise[s] = problem.NoiseRms(s);
+        auto near_noise = [&](int s) { return problem.Rms(s) <= kBasinFactor * noise[s] + kBasinMargin; };
+        auto all_near_noise = [&] {
+          bool ok = true;
+          for (int s = 0; s < num_sides; ++s) ok &= near_noise(s);
+          return ok;
+        };
+        std::vector<double> outlier(num_sides);
+        for (int s = 0; s < num_sides; ++s) outlier[s] = kFrameOutlierFactor * noise[s] + kFrameOutlierMargin;
+        // frames the initialisation left far off the others (an angle on the wrong branch)
+        problem.PrepareForEvaluation(false, true);
+        std::vector<double> init_outlier(num_sides);
+        for (int s = 0; s < num_sides; ++s) init_outlier[s] = std::max(outlier[s], kFrameOutlierFactor * problem.MedianFrameRms(s));
+        problem.ResolveOutlierFrames(init_outlier);
+        ceres::Solver::Summary summary = problem.Solve(opt);
+        int iterations = static_cast<int>(summary.iterations.size());
+        int restarts = 0;
+        const bool first_ok = all_near_noise();
+        if (problem.ResolveOutlierFrames(outlier) > 0) {
+          ++restarts;
+          summary = problem.Solve(opt);
+          iterations += static_cast<int>(summary.iterations.size());
+        }
+        if (!all_near_noise()) {
+          const ChainProblem::State kept = problem.Save();
+          // the fits compared by the objective the solver minimised (robust loss and prior included)
+          const double kept_cost = summary.final_cost;
+          const ceres::Solver::Summary kept_summary = summary;
+          problem.ResetAxes();
+          problem.FitAngles(false);
+          ++restarts;
+          summary = problem.Solve(opt);
+          iterations += static_cast<int>(summary.iterations.size());
+          if (problem.ResolveOutlierFrames(outlier) > 0) {
+            summary = problem.Solve(opt);
+            iterations += static_cast<int>(summary.iterations.size());
+          }
+          if (summary.final_cost >= kept_cost) {
+            problem.Restore(kept);
+            summary = kept_summary;
+          }
+        }
         const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::lock_guard<std::mutex> lock(mutex);
         problem.WriteAxes(model);
-        for (size_t s = 0; s < problem.sides().size(); ++s) {
+        for (int s = 0; s < num_sides; ++s) {
           const Side& side = problem.sides()[s];
+          const std::string name(ChainName(side.chain));
           ChainReport rep;
-          rep.frames_used = problem.UsedFrames(static_cast<int>(s));
+          rep.frames_used = problem.UsedFrames(s);
           rep.frames_skipped = skipped[s];
-          rep.rms_residual = problem.Rms(static_cast<int>(s));
-          rep.iterations = static_cast<int>(summary.iterations.size());
+          rep.rms_residual = problem.Rms(s);
+          rep.iterations = iterations;
           rep.termination = ceres::TerminationTypeToString(summary.termination_type);
-          result.chains[std::string(ChainName(side.chain))] = rep;
+          rep.noise_rms = noise[s];
+          rep.restarts = restarts;
+          rep.convergence = !near_noise(s) ? ChainConvergence::kNotConverged
+                                           : (first_ok && restarts == 0 ? ChainConvergence::kConverged : ChainConvergence::kRestarted);
+          result.chains[name] = rep;
+          if (rep.convergence == ChainConvergence::kNotConverged) {
+            result.warnings.push_back(where + ": chain " + name + " did not converge: RMS " + Fmt(rep.rms_residual * 1000.0) +
+                                      " mm against " + Fmt(noise[s] * 1000.0) + " mm of marker noise, after " +
+                                      std::to_string(restarts) + " restarts");
+          }
           for (int k = 0; k < problem.n_theta(); ++k) {
-            const double range = problem.AngleRange(static_cast<int>(s), k) * kRadToDeg;
+            const double range = problem.AngleRange(s, k) * kRadToDeg;
             if (range < opt.min_joint_range_deg) {
               result.warnings.push_back(where + ": joint " + model.joint(side.joints[k]).name + " moves only " +
                                         Fmt(range) + " deg: its axis location is poorly determined");
             }
           }
           if (opt.progress) {
-            opt.progress("chain " + std::string(ChainName(side.chain)) + ": " + std::to_string(rep.frames_used) +
-                         " frames, " + std::to_string(rep.iterations) + " iterations, RMS " +
-                         Fmt(rep.rms_residual * 1000.0) + " mm, " + Fmt(secs) + " s");
+            opt.progress("chain " + name + ": " + std::to_string(rep.frames_used) + " frames, " +
+                         std::to_string(rep.iterations) + " iterations, RMS " + Fmt(rep.rms_residual * 1000.0) +
+                         " mm (noise " + Fmt(noise[s] * 1000.0) + " mm), " + ChainConvergenceName(rep.convergence) +
+                         ", " + Fmt(secs) + " s");
           }
         }
         result.summary += problem.Name() + ": " + summary.BriefReport() + "\n";

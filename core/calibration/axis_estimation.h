@@ -9,6 +9,25 @@
 /// from the kinematics core computed once per evaluation point for all frames (an
 /// EvaluationCallback), and a Schur solver that eliminates the per-frame angle blocks.
 ///
+/// Global convergence. The chain problem is not convex: per-frame angles warm-started from the
+/// starting axes (DB scaled to the performer) can settle in a wrong basin, most of all where a
+/// shoulder passes its singularity (90 deg abduction). So the fit starts from
+///   1. the paper's Section 6 on every frame: Arun's fit of each segment with 3 markers spread in a
+///      plane and the analytic IK of the body axes between consecutive segments (body_axis_ik.h);
+///      rotations depend on no axis location, so these angles do not inherit the starting error;
+///   2. the axis locations those angles imply: with the angles held the markers are affine in the
+///      axis locations, so this is a linear least-squares problem with one solution (frames where
+///      a decomposition is near its gimbal lock, or a segment cannot be posed, are left out);
+///   3. every frame's angles refitted with those axes, from the analytic angles or the previous
+///      frame's, whichever fits better;
+/// and then solves for axes and angles together. The marker noise is estimated from the residuals
+/// of the parent part's rigid fits (noise_rms). Wrong basin: a frame whose RMS exceeds
+/// 4 noise_rms + 3 mm is re-solved from other starts (its neighbours', the analytic, the reference
+/// pose, 0) and the problem solved again; a chain whose RMS still exceeds 3 noise_rms + 2 mm is
+/// refitted from the starting axes with warm-started angles, and the fit with the lower objective (robust loss and prior included) kept. Each chain's
+/// ChainReport::convergence says which happened: kConverged, kRestarted, or kNotConverged (its
+/// RMS is still far above the noise; a warning says so too).
+///
 /// Which markers take part: wrist and eye axes are not estimated (not mocap-driven), so markers on
 /// parts behind them (the hands) are left out of the chain problems, since a real wrist moves. The
 /// shoulder markers sit on the acromion, which rides on the shoulder girdle when the arms are
@@ -45,9 +64,9 @@ struct AxisEstimationOptions {
   /// negligible for well-excited ones (thousands of marker residuals against one prior term);
   /// 0 turns it off.
   double axis_prior_sigma = 0.05;
-  /// (m) the marker noise the prior is weighed against; 0: the RMS marker residual of the first
-  /// stage (each frame's angles fitted with the starting axes), so the prior counts for more where
-  /// the markers fit worse (soft tissue in real trials) and for almost nothing on clean data.
+  /// (m) the marker noise the prior is weighed against; 0: the RMS marker residual after the
+  /// initialisation (steps 1-3 below), so the prior counts for more where the markers fit worse
+  /// (soft tissue in real trials) and for almost nothing on clean data.
   double marker_sigma = 0.0;
   /// Joints (model names) whose axis location is not estimated: kept where the model has it.
   std::vector<std::string> held_joints;
@@ -56,17 +75,18 @@ struct AxisEstimationOptions {
 
 /// What the estimation reports.
 struct AxisEstimationResult {
-  std::map<std::string, ChainReport> chains;  ///< by ChainName (symmetric pairs report both)
+  std::map<std::string, ChainReport> chains;  ///< by ChainName (symmetric pairs report both); convergence: the verdict
   std::vector<std::string> warnings;
   std::string summary;                         ///< one line per problem: iterations, cost, time
 };
 
 /// Estimates the axis locations of `model`'s mocap joints from frames [first, last] (0-based, inclusive)
 /// of `rom`, whose markers are `markers` (the same set as the zero trial's). The model's current
-/// axis locations are the starting point; the result is written into `model`. theta_ref is the
-/// reference pose of the zero trial (its waist angles must be 0). Throws CalibrationError naming the
-/// trial, chain or joint: a chain that never moves (its axes are unobservable), too few usable
-/// frames, bad options.
+/// axis locations are the starting point (and the weak prior's centre); the result is written into
+/// `model`. theta_ref is the reference pose of the zero trial (its waist angles must be 0). Throws
+/// CalibrationError naming the trial, chain or joint: a chain that never moves, or a joint that
+/// moves less than 1 deg (the message names the motion the trial lacks: "shoulder abduction of the
+/// left_arm"; its axes are unobservable), too few usable frames, bad options.
 AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConfiguration& zero,
                                            const LabelledMarkers& markers, const Eigen::VectorXd& theta_ref,
                                            const MarkerTrial& rom, int first, int last,

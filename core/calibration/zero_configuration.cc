@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
 #include "core/kinematics/forward_kinematics.h"
 
@@ -208,39 +209,66 @@ ZeroConfiguration MeasureZeroConfiguration(const MarkerTrial& trial, const Label
   ZeroConfiguration zero;
   zero.window = window;
 
-  // rigidly align each used frame to the middle frame, then average
+  // Generalised Procrustes over the used frames: each frame rigidly aligned (Arun) to a template,
+  // the aligned positions averaged into the shape; the template is the middle frame, then the
+  // shape of the first pass
   const int mid = (window.first + window.last) / 2;
   const int step = std::max(1, (window.last - window.first + 1) / kMaxAveragedFrames);
-  std::vector<Eigen::Vector3d> sum(m.size(), Eigen::Vector3d::Zero());
-  std::vector<int> n(m.size(), 0);
+  std::vector<Eigen::Vector3d> shape(m.size());
+  for (int i = 0; i < m.size(); ++i) shape[i] = m.Position(trial, mid, i);
+  std::vector<Eigen::Vector3d> sum(m.size());
+  std::vector<int> n(m.size());
+  Eigen::Matrix3d R_sum = Eigen::Matrix3d::Zero();  // of the frames' poses relative to the shape
+  Eigen::Vector3d p_sum = Eigen::Vector3d::Zero();
   int used = 0;
-  for (int f = window.first; f <= window.last; f += step) {
-    std::vector<int> common;
-    for (int i = 0; i < m.size(); ++i) {
-      if (m.Position(trial, f, i).allFinite() && m.Position(trial, mid, i).allFinite()) common.push_back(i);
-    }
-    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-    if (common.size() >= 3) {
-      Eigen::Matrix3Xd src(3, common.size()), dst(3, common.size());
-      for (size_t k = 0; k < common.size(); ++k) {
-        src.col(k) = m.Position(trial, f, common[k]);
-        dst.col(k) = m.Position(trial, mid, common[k]);
+  for (int pass = 0; pass < 2; ++pass) {
+    std::fill(sum.begin(), sum.end(), Eigen::Vector3d::Zero());
+    std::fill(n.begin(), n.end(), 0);
+    R_sum.setZero();
+    p_sum.setZero();
+    used = 0;
+    for (int f = window.first; f <= window.last; f += step) {
+      std::vector<int> common;
+      for (int i = 0; i < m.size(); ++i) {
+        if (m.Position(trial, f, i).allFinite() && shape[i].allFinite()) common.push_back(i);
       }
-      T = Eigen::umeyama(src, dst, false);
+      Eigen::Matrix4d T = Eigen::Matrix4d::Identity();  // frame f -> template
+      if (common.size() >= 3) {
+        Eigen::Matrix3Xd src(3, common.size()), dst(3, common.size());
+        for (size_t k = 0; k < common.size(); ++k) {
+          src.col(k) = m.Position(trial, f, common[k]);
+          dst.col(k) = shape[common[k]];
+        }
+        T = Eigen::umeyama(src, dst, false);
+      }
+      ++used;
+      // the frame's pose relative to the template: T^-1
+      R_sum += T.topLeftCorner<3, 3>().transpose();
+      p_sum += -T.topLeftCorner<3, 3>().transpose() * T.topRightCorner<3, 1>();
+      for (int i = 0; i < m.size(); ++i) {
+        const Eigen::Vector3d p = m.Position(trial, f, i);
+        if (!p.allFinite()) continue;
+        sum[i] += T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>();
+        ++n[i];
+      }
     }
-    ++used;
-    for (int i = 0; i < m.size(); ++i) {
-      const Eigen::Vector3d p = m.Position(trial, f, i);
-      if (!p.allFinite()) continue;
-      sum[i] += T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>();
-      ++n[i];
+    if (pass == 0) {
+      for (int i = 0; i < m.size(); ++i) shape[i] = n[i] ? Eigen::Vector3d(sum[i] / n[i]) : Eigen::Vector3d::Constant(kMissing);
     }
   }
+  // the window's mean posture: the mean of the frames' poses relative to the shape (rotation: the
+  // nearest rotation to the mean matrix), so the sway of no single frame is inherited
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R_sum, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  Eigen::Isometry3d X_world_shape = Eigen::Isometry3d::Identity();
+  X_world_shape.linear() = svd.matrixU() * D * svd.matrixV().transpose();
+  X_world_shape.translation() = p_sum / std::max(1, used);
   std::vector<Eigen::Vector3d> mean(m.size());
   zero.seen.assign(m.size(), false);
   for (int i = 0; i < m.size(); ++i) {
     zero.seen[i] = n[i] >= kMinSeenFraction * used && n[i] > 0;
-    mean[i] = n[i] ? Eigen::Vector3d(sum[i] / n[i]) : Eigen::Vector3d::Constant(kMissing);
+    mean[i] = n[i] ? Eigen::Vector3d(X_world_shape * Eigen::Vector3d(sum[i] / n[i])) : Eigen::Vector3d::Constant(kMissing);
     if (!zero.seen[i]) {
       zero.warnings.push_back(where + ": marker " + m.names[i] + " seen in " + std::to_string(n[i]) + " of " +
                               std::to_string(used) + " frames; not used");

@@ -74,8 +74,10 @@ struct ZeroConfiguration {
 
 /// Eq. 4-6 over a window: B's y axis from the right to the left shoulder marker, z from the world
 /// vertical made orthogonal to y, x = y x z, origin midway between the shoulder markers; and every
-/// marker's mean position in B. Frames are first aligned rigidly to the window's middle frame
-/// (Arun), so a little sway does not blur the means. Throws CalibrationError when a shoulder marker
+/// marker's mean position in B. The markers' shape comes from the frames aligned rigidly (Arun) to
+/// a template (the middle frame, then the mean shape: generalised Procrustes), so sway does not
+/// blur it; the shape is placed at the window's mean posture (the mean of the frames' rigid poses),
+/// so B inherits no single frame's sway. Throws CalibrationError when a shoulder marker
 /// is missing or the shoulders are not level within 20 deg.
 ZeroConfiguration MeasureZeroConfiguration(const MarkerTrial& trial, const LabelledMarkers& markers,
                                            const FrameWindow& window);

@@ -10,6 +10,15 @@
 #include <yaml-cpp/yaml.h>
 
 namespace mimic {
+
+const char* ChainConvergenceName(ChainConvergence c) {
+  switch (c) {
+    case ChainConvergence::kConverged: return "converged";
+    case ChainConvergence::kRestarted: return "restarted";
+    case ChainConvergence::kNotConverged: return "not converged";
+  }
+  return "converged";
+}
 namespace {
 
 constexpr double kMm = 1000.0;          // metres -> millimetres at the file boundary
@@ -174,6 +183,9 @@ void SavePerformerModel(const PerformerModel& model, const std::string& path) {
     cn["rms_residual_mm"] = std::round(c.rms_residual * kMm * 1e4) / 1e4;
     cn["iterations"] = c.iterations;
     cn["termination"] = c.termination;
+    cn["convergence"] = ChainConvergenceName(c.convergence);
+    cn["noise_rms_mm"] = std::round(c.noise_rms * kMm * 1e4) / 1e4;
+    cn["restarts"] = c.restarts;
     chains[name] = cn;
   }
   root["chains"] = chains;
@@ -311,6 +323,19 @@ PerformerModel LoadPerformerModel(const std::string& path, const KinematicModel&
       if (kv.second["rms_residual_mm"]) c.rms_residual = rd.Number(kv.second["rms_residual_mm"], field + ".rms_residual_mm") / kMm;
       if (kv.second["iterations"]) c.iterations = rd.Int(kv.second["iterations"], field + ".iterations");
       if (kv.second["termination"]) c.termination = rd.Str(kv.second["termination"], field + ".termination");
+      if (kv.second["convergence"]) {
+        const std::string v = rd.Str(kv.second["convergence"], field + ".convergence");
+        bool known = false;
+        for (ChainConvergence cc : {ChainConvergence::kConverged, ChainConvergence::kRestarted, ChainConvergence::kNotConverged}) {
+          if (v == ChainConvergenceName(cc)) {
+            c.convergence = cc;
+            known = true;
+          }
+        }
+        if (!known) rd.Fail(field + ".convergence", "'" + v + "' is not converged, restarted or not converged");
+      }
+      if (kv.second["noise_rms_mm"]) c.noise_rms = rd.Number(kv.second["noise_rms_mm"], field + ".noise_rms_mm") / kMm;
+      if (kv.second["restarts"]) c.restarts = rd.Int(kv.second["restarts"], field + ".restarts");
       model.chains[name] = c;
     }
   }

@@ -22,13 +22,28 @@ struct ModelMarker {
   Eigen::Vector3d y_part = Eigen::Vector3d::Zero();  ///< in the part frame (m)
 };
 
+/// How a chain's axis fit (Section 4) ended; see EstimateAxisLocations (axis_estimation.h) for the
+/// test of a wrong basin.
+enum class ChainConvergence {
+  kConverged,     ///< the first fit's RMS is near the marker noise
+  kRestarted,     ///< the first fit landed in a wrong basin; an automatic restart converged
+  kNotConverged,  ///< no fit came near the marker noise: the axes are not trustworthy
+};
+/// "converged", "restarted", "not converged".
+const char* ChainConvergenceName(ChainConvergence c);
+
 /// Per-chain fit statistics of the joint-axis estimation (Section 4).
 struct ChainReport {
   int frames_used = 0;
   int frames_skipped = 0;    ///< frames where the chain had too few markers
   double rms_residual = 0.0; ///< RMS marker residual over the frames used (m)
-  int iterations = 0;
-  std::string termination;   ///< the solver's word on how it stopped
+  int iterations = 0;        ///< solver iterations, all fits together
+  std::string termination;   ///< the solver's word on how the last fit stopped
+  ChainConvergence convergence = ChainConvergence::kConverged;  ///< the verdict
+  /// (m) the RMS the chain's markers would have at the marker noise alone, estimated from the
+  /// residuals of the parent part's rigid fits; the verdict compares rms_residual with it
+  double noise_rms = 0.0;
+  int restarts = 0;          ///< automatic restarts (frames re-solved or whole fits)
 };
 
 /// Where a model's data came from.

@@ -1,5 +1,7 @@
 #include "core/synthetic/synthetic_performer.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -9,6 +11,7 @@
 #include <stdexcept>
 
 #include "core/kinematics/forward_kinematics.h"
+#include "core/model/reference_pose.h"
 
 namespace mimic {
 namespace {
@@ -16,6 +19,14 @@ namespace {
 constexpr double kDbHeight = 1.85;    // m, DB's standing height
 constexpr double kDbBHeight = 1.51;   // m, DB's body frame B above the floor at zero configuration
 constexpr double kDeg = M_PI / 180.0;
+constexpr double kAnkleHeight = 0.08;  // m, DB's ankle axes above the floor
+
+// The side prefix ("l_", "r_") of a link or marker-bearing part, or "".
+std::string SideOfLink(const std::string& link) {
+  if (link.rfind("l_", 0) == 0) return "l_";
+  if (link.rfind("r_", 0) == 0) return "r_";
+  return "";
+}
 
 // The segment whose length the offset from a link's tree parent to the link spans.
 std::string SegmentOfLink(const std::string& link) {
@@ -48,8 +59,20 @@ std::string SegmentOfPart(BodyPart p) {
   return "trunk";
 }
 
+// Whether a part is a limb segment whose bone runs along its link's z axis (markers stand off it).
+bool IsLimbPart(BodyPart p) {
+  switch (p) {
+    case BodyPart::kLeftUpperArm: case BodyPart::kRightUpperArm: case BodyPart::kLeftLowerArm:
+    case BodyPart::kRightLowerArm: case BodyPart::kLeftUpperLeg: case BodyPart::kRightUpperLeg:
+    case BodyPart::kLeftLowerLeg: case BodyPart::kRightLowerLeg: return true;
+    default: return false;
+  }
+}
+
 const std::set<std::string> kSegments = {"trunk", "pelvis", "neck", "head", "shoulder_width", "upper_arm",
                                          "lower_arm", "hand", "hip_width", "upper_leg", "lower_leg", "foot"};
+const std::set<std::string> kSidedSegments = {"shoulder_width", "upper_arm", "lower_arm", "hand",
+                                              "hip_width", "upper_leg", "lower_leg", "foot"};
 
 // A marker: name, part, offset from the part's link origin in DB's B at zero configuration (m).
 struct MarkerSpec {
@@ -58,10 +81,24 @@ struct MarkerSpec {
   Eigen::Vector3d offset;
 };
 
-// Left-side and central markers; right-side ones mirror the left in y.
-std::vector<MarkerSpec> MarkerSpecs() {
+// The markers of a set: left-side and central ones; right-side ones mirror the left in y.
+// "synthetic": 46 markers, at least 3 on every segment; "cmu": the CMU / HDM05 41-marker Vicon set
+// (core/markersets/cmu.yaml), 2 on the upper arms, thighs and shanks.
+std::vector<MarkerSpec> MarkerSpecs(const std::string& set = "synthetic") {
   using BP = BodyPart;
-  std::vector<MarkerSpec> left = {
+  if (set != "synthetic" && set != "cmu") {
+    throw std::invalid_argument("synthetic performer: unknown marker set '" + set + "' (synthetic or cmu)");
+  }
+  const bool cmu = set == "cmu";
+  std::vector<MarkerSpec> left = cmu ? std::vector<MarkerSpec>{
+      {"LUPA", BP::kLeftUpperArm, {0.0, 0.048, -0.14}},   {"LELB", BP::kLeftUpperArm, {-0.01, 0.04, -0.29}},
+      {"LFRM", BP::kLeftLowerArm, {0.035, 0.02, -0.11}},  {"LWRA", BP::kLeftLowerArm, {0.03, 0.022, -0.25}},
+      {"LWRB", BP::kLeftLowerArm, {-0.025, 0.022, -0.25}}, {"LFIN", BP::kLeftHand, {0.01, 0.02, -0.16}},
+      {"LTHI", BP::kLeftUpperLeg, {0.0, 0.07, -0.22}},    {"LKNE", BP::kLeftUpperLeg, {0.0, 0.055, -0.43}},
+      {"LSHN", BP::kLeftLowerLeg, {0.01, 0.052, -0.20}},  {"LANK", BP::kLeftLowerLeg, {0.0, 0.045, -0.42}},
+      {"LHEE", BP::kLeftFoot, {-0.07, 0.0, -0.05}},       {"LTOE", BP::kLeftFoot, {0.19, 0.0, -0.05}},
+      {"LMT5", BP::kLeftFoot, {0.13, 0.04, -0.06}},
+  } : std::vector<MarkerSpec>{
       {"LUPA", BP::kLeftUpperArm, {0.0, 0.048, -0.14}},   {"LUPP", BP::kLeftUpperArm, {-0.045, 0.02, -0.21}},
       {"LELB", BP::kLeftUpperArm, {-0.01, 0.04, -0.29}},  {"LFRM", BP::kLeftLowerArm, {0.035, 0.02, -0.11}},
       {"LWRA", BP::kLeftLowerArm, {0.03, 0.022, -0.25}},  {"LWRB", BP::kLeftLowerArm, {-0.025, 0.022, -0.25}},
@@ -72,7 +109,16 @@ std::vector<MarkerSpec> MarkerSpecs() {
       {"LANK", BP::kLeftLowerLeg, {0.0, 0.045, -0.42}},   {"LHEE", BP::kLeftFoot, {-0.07, 0.0, -0.05}},
       {"LTOE", BP::kLeftFoot, {0.19, 0.0, -0.05}},        {"LMT5", BP::kLeftFoot, {0.13, 0.04, -0.06}},
   };
-  std::vector<MarkerSpec> out = {
+  std::vector<MarkerSpec> out = cmu ? std::vector<MarkerSpec>{
+      {"LFHD", BP::kHead, {0.10, 0.05, 0.16}},    {"RFHD", BP::kHead, {0.10, -0.05, 0.16}},
+      {"LBHD", BP::kHead, {-0.08, 0.05, 0.15}},   {"RBHD", BP::kHead, {-0.08, -0.05, 0.15}},
+      {"C7", BP::kTorso, {-0.09, 0.0, 0.07}},     {"T10", BP::kTorso, {-0.12, 0.0, -0.25}},
+      {"CLAV", BP::kTorso, {0.08, 0.0, 0.02}},    {"STRN", BP::kTorso, {0.12, 0.0, -0.17}},
+      {"RBAC", BP::kTorso, {-0.11, -0.10, -0.10}}, {"LSHO", BP::kTorso, {-0.01, 0.19, 0.05}},
+      {"RSHO", BP::kTorso, {-0.01, -0.19, 0.05}}, {"LFWT", BP::kPelvis, {0.10, 0.12, 0.10}},
+      {"RFWT", BP::kPelvis, {0.10, -0.12, 0.10}}, {"LBWT", BP::kPelvis, {-0.10, 0.07, 0.12}},
+      {"RBWT", BP::kPelvis, {-0.10, -0.07, 0.12}},
+  } : std::vector<MarkerSpec>{
       {"LFHD", BP::kHead, {0.10, 0.05, 0.16}},   {"RFHD", BP::kHead, {0.10, -0.05, 0.16}},
       {"BHD", BP::kHead, {-0.085, 0.0, 0.17}},   {"C7", BP::kTorso, {-0.09, 0.0, 0.07}},
       {"STRN", BP::kTorso, {0.12, 0.0, -0.17}},  {"LSHO", BP::kTorso, {-0.01, 0.19, 0.05}},
@@ -108,14 +154,19 @@ double Window(double t, double t0, double t1, double ramp) {
   return w * w * (3.0 - 2.0 * w);
 }
 
-// The range a joint is moved through in the synthetic motions: within human limits with a margin,
-// and for the shoulder abduction below 75 deg, away from the gimbal lock of the flex-abd-rot chain.
-void MotionRange(const Joint& j, double& lo, double& hi) {
+// The range a joint is moved through in the synthetic motions: within human limits with a margin.
+// `full`: the shoulders go to their upper human limits (180 deg flexion and abduction), as a lab's
+// range-of-motion trial takes them; else abduction stays below 75 deg and flexion below 120 deg,
+// away from the singularity of the flex-abd-rot chain at 90 deg abduction.
+void MotionRange(const Joint& j, bool full, double& lo, double& hi) {
   const double margin = 0.12 * (j.human_upper - j.human_lower);
   lo = j.human_lower + margin;
   hi = j.human_upper - margin;
-  if (j.name.find("shoulder_abd") != std::string::npos) hi = std::min(hi, 75.0 * kDeg);
-  if (j.name.find("shoulder_flex") != std::string::npos) hi = std::min(hi, 120.0 * kDeg);
+  const bool flex = j.name.find("shoulder_flex") != std::string::npos;
+  const bool abd = j.name.find("shoulder_abd") != std::string::npos;
+  if (full && (flex || abd)) hi = j.human_upper;
+  if (!full && abd) hi = std::min(hi, 75.0 * kDeg);
+  if (!full && flex) hi = std::min(hi, 120.0 * kDeg);
   if (j.name.find("waist_pitch") != std::string::npos) hi = std::min(hi, 50.0 * kDeg);
   // the motion passes through zero: keep 0 inside the range
   lo = std::min(lo, 0.0);
@@ -133,17 +184,92 @@ const std::vector<std::string>& SyntheticMarkerNames() {
   return names;
 }
 
+PerformerShape RandomPerformerShape(const KinematicModel& db, uint64_t seed, const PerformerVariation& v) {
+  std::mt19937_64 rng(seed * 0x9e3779b97f4a7c15ULL + 17);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  PerformerShape shape;
+  shape.height = uniform(v.min_height, v.max_height);
+  shape.segment.clear();
+  for (const std::string& seg : kSegments) {
+    if (kSidedSegments.count(seg)) {
+      for (const char* side : {"l_", "r_"}) shape.segment[side + seg] = 1.0 + uniform(-v.segment_scale, v.segment_scale);
+    } else {
+      shape.segment[seg] = 1.0 + uniform(-v.segment_scale, v.segment_scale);
+    }
+  }
+  // every mocap axis off its link origin, uniformly in a disc of its two free coordinates
+  for (const Joint& j : db.joints()) {
+    if (!j.mocap) continue;
+    const double radius = v.axis_offset * std::sqrt(uniform(0.0, 1.0)), angle = uniform(0.0, 2.0 * M_PI);
+    const std::array<int, 2> free = j.free_axes();
+    Eigen::Vector3d off = Eigen::Vector3d::Zero();
+    off[free[0]] = radius * std::cos(angle);
+    off[free[1]] = radius * std::sin(angle);
+    shape.axis_offset[j.name] = off;
+  }
+  // markers: limb markers at a random depth off the bone, around the side the set places them;
+  // the others jittered; the shoulder pair mirrored, so that B stays DB's B (Eq. 4-6)
+  const double scale = shape.height / kDbHeight;
+  Eigen::Vector3d shoulder_jitter = Eigen::Vector3d::Zero();
+  for (int c = 0; c < 3; ++c) shoulder_jitter[c] = uniform(-v.trunk_marker_jitter, v.trunk_marker_jitter);
+  shape.marker_set = v.marker_set;
+  for (const MarkerSpec& m : MarkerSpecs(v.marker_set)) {
+    const std::string side = SideOfLink(db.link(db.PartLink(m.part)).name);
+    const std::string seg = SegmentOfPart(m.part);
+    const auto it = shape.segment.find(kSidedSegments.count(seg) ? side + seg : seg);
+    const Eigen::Vector3d scaled = scale * (it == shape.segment.end() ? 1.0 : it->second) * m.offset;
+    Eigen::Vector3d p = scaled;
+    if (m.name == "LSHO" || m.name == "RSHO") {
+      p += Eigen::Vector3d(shoulder_jitter.x(), m.name == "LSHO" ? shoulder_jitter.y() : -shoulder_jitter.y(),
+                           shoulder_jitter.z());
+    } else if (IsLimbPart(m.part)) {
+      const double around = std::atan2(scaled.y(), scaled.x()) + uniform(-0.4, 0.4);
+      const double depth = uniform(v.min_marker_depth, v.max_marker_depth);
+      p = Eigen::Vector3d(depth * std::cos(around), depth * std::sin(around),
+                          scaled.z() + uniform(-v.marker_slide, v.marker_slide));
+    } else {
+      for (int c = 0; c < 3; ++c) p[c] += uniform(-v.trunk_marker_jitter, v.trunk_marker_jitter);
+    }
+    shape.marker_position[m.name] = p;
+  }
+  if (v.symmetric) {
+    // the right side mirrors the left in y
+    for (const std::string& seg : kSidedSegments) shape.segment["r_" + seg] = shape.segment["l_" + seg];
+    for (const Joint& j : db.joints()) {
+      if (j.name.rfind("r_", 0) != 0 || !shape.axis_offset.count(j.name)) continue;
+      const Eigen::Vector3d l = shape.axis_offset["l_" + j.name.substr(2)];
+      shape.axis_offset[j.name] = Eigen::Vector3d(l.x(), -l.y(), l.z());
+    }
+    for (const MarkerSpec& m : MarkerSpecs(v.marker_set)) {
+      if (m.name[0] != 'R' || m.name == "RSHO") continue;  // the shoulder pair is mirrored already
+      const auto l = shape.marker_position.find("L" + m.name.substr(1));
+      if (l == shape.marker_position.end()) continue;  // no left twin (CMU's RBAC)
+      shape.marker_position[m.name] = Eigen::Vector3d(l->second.x(), -l->second.y(), l->second.z());
+    }
+  }
+  return shape;
+}
+
 PerformerModel MakeSyntheticPerformer(const KinematicModel& db, const PerformerShape& shape) {
   if (!(shape.height > 0.5 && shape.height < 3.0)) {
     throw std::invalid_argument("synthetic performer: height " + std::to_string(shape.height) + " m is not plausible");
   }
   for (const auto& [name, f] : shape.segment) {
-    if (!kSegments.count(name)) throw std::invalid_argument("synthetic performer: unknown segment '" + name + "'");
+    const std::string side = SideOfLink(name), base = name.substr(side.size());
+    if (!kSegments.count(base) || (!side.empty() && !kSidedSegments.count(base))) {
+      throw std::invalid_argument("synthetic performer: unknown segment '" + name + "'");
+    }
     if (!(f > 0.3 && f < 3.0)) throw std::invalid_argument("synthetic performer: segment '" + name + "' factor out of range");
   }
+  for (const auto& [name, offset] : shape.axis_offset) {
+    if (db.JointIndex(name) < 0) throw std::invalid_argument("synthetic performer: axis_offset of unknown joint '" + name + "'");
+    if (!offset.allFinite()) throw std::invalid_argument("synthetic performer: axis_offset of '" + name + "' is not finite");
+  }
   const double s = shape.height / kDbHeight;
-  auto factor = [&](const std::string& seg) {
-    const auto it = shape.segment.find(seg);
+  // the factor of a segment on a side ("l_", "r_" or ""): the sided entry, else the unsided one
+  auto factor = [&](const std::string& seg, const std::string& side) {
+    auto it = side.empty() ? shape.segment.end() : shape.segment.find(side + seg);
+    if (it == shape.segment.end()) it = shape.segment.find(seg);
     return s * (it == shape.segment.end() ? 1.0 : it->second);
   };
 
@@ -156,15 +282,24 @@ PerformerModel MakeSyntheticPerformer(const KinematicModel& db, const PerformerS
       continue;
     }
     const Eigen::Vector3d offset = link.X_B_link0.translation() - db.link(link.parent).X_B_link0.translation();
-    origin[l] = origin[link.parent] + factor(SegmentOfLink(link.name)) * offset;
+    origin[l] = origin[link.parent] + factor(SegmentOfLink(link.name), SideOfLink(link.name)) * offset;
   }
 
   // markers at zero configuration in DB's B
-  const std::vector<MarkerSpec> specs = MarkerSpecs();
+  const std::vector<MarkerSpec> specs = MarkerSpecs(shape.marker_set);
+  for (const auto& [name, p] : shape.marker_position) {
+    if (std::none_of(specs.begin(), specs.end(), [&](const MarkerSpec& m) { return m.name == name; })) {
+      throw std::invalid_argument("synthetic performer: marker_position of unknown marker '" + name + "'");
+    }
+    if (!p.allFinite()) throw std::invalid_argument("synthetic performer: marker_position of '" + name + "' is not finite");
+  }
   std::vector<Eigen::Vector3d> p0(specs.size());
   for (size_t i = 0; i < specs.size(); ++i) {
     const int l = db.PartLink(specs[i].part);
-    p0[i] = origin[l] + factor(SegmentOfPart(specs[i].part)) * specs[i].offset;
+    const auto placed = shape.marker_position.find(specs[i].name);
+    p0[i] = origin[l] + (placed != shape.marker_position.end()
+                             ? placed->second
+                             : Eigen::Vector3d(factor(SegmentOfPart(specs[i].part), SideOfLink(db.link(l).name)) * specs[i].offset));
   }
 
   // B as calibration defines it: midway between the shoulder markers, axes of DB's B (the shoulder
@@ -192,7 +327,8 @@ PerformerModel MakeSyntheticPerformer(const KinematicModel& db, const PerformerS
     const Link& link = k.link(l);
     if (link.joint < 0) continue;
     const int on_axis = link.joint_sign > 0 ? l : link.parent;
-    k.SetAxisPoint(link.joint, origin[on_axis] - o);
+    const auto off = shape.axis_offset.find(k.joint(link.joint).name);
+    k.SetAxisPoint(link.joint, origin[on_axis] - o + (off == shape.axis_offset.end() ? Eigen::Vector3d::Zero() : off->second));
   }
   // G_x at the marker centroids, axes parallel to B (Eq. 7); local marker coordinates
   for (BodyPart p : AllBodyParts()) {
@@ -213,7 +349,7 @@ PerformerModel MakeSyntheticPerformer(const KinematicModel& db, const PerformerS
   }
   // where B stands above the floor at zero configuration
   model.X_world_B_zero.translation() = Eigen::Vector3d(0.0, 0.0, kDbBHeight * s) + o;
-  model.source.markerset = "synthetic";
+  model.source.markerset = shape.marker_set;
   model.source.reference_pose = "zero";
   return model;
 }
@@ -222,6 +358,12 @@ SyntheticTrial MakeSyntheticTrial(const PerformerModel& model, const SyntheticTr
   const KinematicModel& k = model.kinematics;
   const int nj = k.num_joints();
   const int frames = static_cast<int>(std::lround(opt.seconds * opt.rate_hz));
+  std::vector<int> held;
+  for (const std::string& name : opt.held_joints) {
+    const int j = k.JointIndex(name);
+    if (j < 0) throw std::invalid_argument("synthetic trial: held joint '" + name + "' is not a joint of the model");
+    held.push_back(j);
+  }
   std::mt19937_64 rng(opt.seed);
   std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
 
@@ -230,12 +372,21 @@ SyntheticTrial MakeSyntheticTrial(const PerformerModel& model, const SyntheticTr
   std::vector<std::array<double, 3>> ph(nj);
   for (int j = 0; j < nj; ++j) {
     double lo, hi;
-    MotionRange(k.joint(j), lo, hi);
+    MotionRange(k.joint(j), opt.motion == SyntheticMotion::kRom && opt.full_range, lo, hi);
     centre[j] = 0.5 * (lo + hi);
     amp[j] = 0.5 * (hi - lo);
     ph[j] = {phase(rng), phase(rng), phase(rng)};
   }
   const double root_phase = phase(rng);
+  // the share of the range the range-of-motion trial swings through; full range: the shoulders
+  // reach their limits
+  std::vector<double> swing(nj, 0.9);
+  for (int j = 0; j < nj; ++j) {
+    const std::string& name = k.joint(j).name;
+    if (opt.full_range && (name.find("shoulder_flex") != std::string::npos || name.find("shoulder_abd") != std::string::npos)) {
+      swing[j] = 1.0;
+    }
+  }
 
   // regions of the range-of-motion trial: joints moved alone, in this order
   const std::vector<std::vector<std::string>> regions = {
@@ -248,7 +399,7 @@ SyntheticTrial MakeSyntheticTrial(const PerformerModel& model, const SyntheticTr
 
   SyntheticTrial trial;
   trial.markers.source = "synthetic";
-  trial.markers.labels = SyntheticMarkerNames();
+  for (const ModelMarker& m : model.markers) trial.markers.labels.push_back(m.name);
   trial.markers.rate_hz = opt.rate_hz;
   trial.markers.first_frame = 1;
   trial.markers.units_in_file = "mm";
@@ -263,13 +414,22 @@ SyntheticTrial MakeSyntheticTrial(const PerformerModel& model, const SyntheticTr
     Eigen::VectorXd theta = Eigen::VectorXd::Zero(nj);
     Eigen::Vector3d r = Eigen::Vector3d::Zero(), d = floor_B;
     double yaw = 0.0;
+    Eigen::Matrix3d tilt = Eigen::Matrix3d::Identity();  // about the ankles (kZero)
     switch (opt.motion) {
       case SyntheticMotion::kZero: {
         if (opt.reference_pose.size() == nj) theta = opt.reference_pose;
-        // a person standing still sways a few millimetres and turns a fraction of a degree
-        d += Eigen::Vector3d(0.003 * std::sin(2 * M_PI * 0.31 * t + root_phase),
-                             0.002 * std::sin(2 * M_PI * 0.23 * t), 0.001 * std::sin(2 * M_PI * 0.4 * t));
-        yaw = 25.0 * kDeg + 0.3 * kDeg * std::sin(2 * M_PI * 0.2 * t);
+        // a person standing still sways as an inverted pendulum about the ankles, a few tenths of
+        // a degree, and turns a fraction of a degree; whole periods over the trial, so the mean
+        // posture is upright
+        const double T = opt.seconds;
+        auto periodic = [&](double hz, double phase0) {
+          const double cycles = std::max(1.0, std::round(hz * T));
+          return std::sin(2 * M_PI * cycles / T * t + phase0);
+        };
+        const double pitch = 0.3 * kDeg * periodic(0.3, root_phase), roll = 0.2 * kDeg * periodic(0.5, 0.0);
+        yaw = 25.0 * kDeg + 0.3 * kDeg * periodic(0.2, 1.0);
+        tilt = Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY());
+        d += Eigen::Vector3d(0.002 * periodic(0.3, 2.0), 0.0015 * periodic(0.25, 0.5), 0.0);
         break;
       }
       case SyntheticMotion::kRom: {
@@ -282,13 +442,13 @@ SyntheticTrial MakeSyntheticTrial(const PerformerModel& model, const SyntheticTr
             const int j = k.JointIndex(regions[g][i]);
             // each joint of the region swings on its own frequency so that the axes separate
             const double fq = 0.45 + 0.17 * i;
-            theta[j] += w * (centre[j] + 0.9 * amp[j] * std::sin(2 * M_PI * fq * (t - t0) + ph[j][0]));
+            theta[j] += w * (centre[j] + swing[j] * amp[j] * std::sin(2 * M_PI * fq * (t - t0) + ph[j][0]));
           }
         }
         const double w_all = Window(t, 0.7 * opt.seconds, opt.seconds, 0.5);
         for (int j = 0; j < nj; ++j) {
           if (!k.joint(j).mocap) continue;
-          theta[j] += w_all * (centre[j] + 0.8 * amp[j] * std::sin(2 * M_PI * (0.3 + 0.037 * j) * t + ph[j][1]));
+          theta[j] += w_all * (centre[j] + (swing[j] - 0.1) * amp[j] * std::sin(2 * M_PI * (0.3 + 0.037 * j) * t + ph[j][1]));
         }
         d += Eigen::Vector3d(0.15 * std::sin(2 * M_PI * 0.05 * t + root_phase), 0.1 * std::sin(2 * M_PI * 0.07 * t), 0.0);
         yaw = 0.4 * std::sin(2 * M_PI * 0.03 * t + root_phase);
@@ -311,9 +471,17 @@ SyntheticTrial MakeSyntheticTrial(const PerformerModel& model, const SyntheticTr
         break;
       }
     }
-    // keep within human limits whatever the blend above gave
+    // keep within human limits whatever the blend above gave; held joints stay put
     for (int j = 0; j < nj; ++j) theta[j] = std::clamp(theta[j], k.joint(j).human_lower, k.joint(j).human_upper);
-    r = Eigen::Vector3d(0.0, 0.0, yaw);
+    for (int j : held) theta[j] = opt.reference_pose.size() == nj ? opt.reference_pose[j] : 0.0;
+    const Eigen::Matrix3d R_world_B = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * tilt;
+    if (!tilt.isIdentity()) {
+      // the pendulum's pivot: between the ankles, at B's zero position on the floor's vertical
+      const Eigen::Vector3d pivot(floor_B.x(), floor_B.y(), kAnkleHeight * floor_B.z() / kDbBHeight);
+      d = pivot + Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * tilt *
+                      Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()) * (d - pivot);
+    }
+    r = VectorFromRotation(R_world_B);
     UpdateKinematics(k, r, d, theta, ws);
     Eigen::Matrix3Xd frame(3, points.size());
     for (size_t m = 0; m < points.size(); ++m) frame.col(m) = PointInWorld(ws, points[m]);
@@ -344,6 +512,42 @@ void AddMeasurementErrors(MarkerTrial& trial, double noise_sigma, const Occlusio
       }
     }
   }
+}
+
+SyntheticSession MakeSyntheticSession(const KinematicModel& db, const SyntheticSessionOptions& o) {
+  SyntheticSession s;
+  s.truth = MakeSyntheticPerformer(db, o.seed == 0 ? PerformerShape{} : RandomPerformerShape(db, o.seed, o.variation));
+  SyntheticTrialOptions zo;
+  zo.motion = SyntheticMotion::kZero;
+  zo.seconds = o.zero_seconds;
+  zo.rate_hz = o.rate_hz;
+  zo.reference_pose = ReferencePose(db, o.reference_pose);
+  zo.seed = 2 * o.seed + 1;
+  s.zero = MakeSyntheticTrial(s.truth, zo);
+  SyntheticTrialOptions ro;
+  ro.motion = SyntheticMotion::kRom;
+  ro.seconds = o.rom_seconds;
+  ro.rate_hz = o.rate_hz;
+  ro.full_range = o.full_range;
+  ro.seed = 3 * o.seed + 3;
+  s.rom = MakeSyntheticTrial(s.truth, ro);
+  OcclusionConfig oc;
+  oc.fraction = o.occlusion;
+  oc.mean_burst = 12.0;
+  AddMeasurementErrors(s.zero.markers, o.noise_sigma, oc, 7 * o.seed + 11);
+  AddMeasurementErrors(s.rom.markers, o.noise_sigma, oc, 7 * o.seed + 12);
+  if (o.free_seconds > 0) {
+    SyntheticTrialOptions fo;
+    fo.motion = SyntheticMotion::kDance;
+    fo.seconds = o.free_seconds;
+    fo.rate_hz = o.rate_hz;
+    fo.seed = 5 * o.seed + 4;
+    s.free = MakeSyntheticTrial(s.truth, fo);
+    OcclusionConfig free_oc = oc;
+    free_oc.fraction = o.free_occlusion;
+    AddMeasurementErrors(s.free.markers, o.noise_sigma, free_oc, 7 * o.seed + 13);
+  }
+  return s;
 }
 
 void WriteTruthCsv(const SyntheticTrial& trial, const KinematicModel& model, const std::string& path) {

@@ -1,115 +1,279 @@
-// Calibration (paper Sections 3-5) on the synthetic performer, whose truth is known.
+// Calibration (paper Sections 3-5) on synthetic performers whose truth is known: random,
+// asymmetric performers (segments +-10 % per side, axes up to 15 mm off their link origins,
+// markers 3-6 cm off the bone), a full-range ROM through the shoulder singularity, sway in the
+// zero trial. The full sweep (more seeds, 1 mm noise, full frame rate) is
+// tests/bench/calibration_benchmark (BM_SeedSweep).
 #include "core/calibration/calibrate.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include <gtest/gtest.h>
 
-#include "core/model/reference_pose.h"
+#include "core/convert/convert.h"
 #include "core/synthetic/synthetic_performer.h"
 
 namespace mimic {
 namespace {
 
 constexpr double kMm = 1e-3;
-constexpr double kRate = 120.0;
+constexpr double kDeg = M_PI / 180.0;
+// Targets at 0.2 mm noise (issue 13): every axis within 1 mm, joint RMS on the free motion <= 0.3 deg.
+constexpr double kAxisTarget = 1.0 * kMm;
+constexpr double kJointRmsTarget = 0.3 * kDeg;
+// Seeds in ctest; frames at 60 Hz keep the suite short (the benchmark sweeps at 120 Hz).
+constexpr int kSeeds = 20;
+constexpr double kTestRate = 60.0;
+// At 1 mm noise (no target in the issue): bounds a little above the worst seen over 40 seeds by the
+// benchmark sweep.
+constexpr double kOneMmAxisLimit = 3.0 * kMm;
+constexpr double kOneMmJointRmsLimit = 0.8 * kDeg;
+// The automatic window is a part of the stand whose mean sway tilts B a little.
+constexpr double kAutomaticWindowAxisLimit = 1.5 * kMm;
+// --symmetric against not, on a symmetric performer: the same or better, up to estimation noise.
+constexpr double kSymmetricTolerance = 0.1 * kMm;
+constexpr double kSymmetricJointTolerance = 0.02 * kDeg;
+// --symmetric on an asymmetric performer: each axis no farther than this beyond the other side.
+constexpr double kSymmetricBetweenTolerance = 1.0 * kMm;
 
-struct Trials {
-  PerformerModel truth;
-  SyntheticTrial zero, rom;
-};
-
-Trials MakeTrials(const std::string& pose, double noise, double occlusion, double rom_seconds = 20.0) {
-  const KinematicModel db = KinematicModel::Db();
-  Trials t{.truth = MakeSyntheticPerformer(db), .zero = {}, .rom = {}};
-  SyntheticTrialOptions zo;
-  zo.motion = SyntheticMotion::kZero;
-  zo.seconds = 3.0;
-  zo.rate_hz = kRate;
-  zo.reference_pose = ReferencePose(db, pose);
-  t.zero = MakeSyntheticTrial(t.truth, zo);
-  SyntheticTrialOptions ro;
-  ro.motion = SyntheticMotion::kRom;
-  ro.seconds = rom_seconds;
-  ro.rate_hz = kRate;
-  ro.seed = 3;
-  t.rom = MakeSyntheticTrial(t.truth, ro);
-  OcclusionConfig oc;
-  oc.fraction = occlusion;
-  oc.mean_burst = 12.0;
-  AddMeasurementErrors(t.zero.markers, noise, oc, 11);
-  AddMeasurementErrors(t.rom.markers, noise, oc, 12);
-  return t;
-}
-
-// Worst distance (m) between estimated and true axis locations over the mocap joints (the two free
-// coordinates), and worst marker local-coordinate error.
-struct Errors {
-  double axis = 0.0, marker = 0.0;
+struct Accuracy {
+  double axis = 0.0;  // worst axis-location error over the mocap joints (m)
   std::string worst_joint;
+  double joint_rms = 0.0;  // RMS joint-angle error on the free motion over the mocap joints (rad)
+  double worst_chain_rms = 0.0;
+  bool all_converged = true;
 };
 
-Errors Compare(const PerformerModel& est, const PerformerModel& truth, const std::string& label) {
-  Errors e;
-  std::printf("%s: axis location error per joint (mm):", label.c_str());
-  for (int j = 0; j < truth.kinematics.num_joints(); ++j) {
-    const Joint& jt = truth.kinematics.joint(j);
-    if (!jt.mocap) continue;
-    const double d = (est.kinematics.joint(j).q_B - jt.q_B).norm();
-    std::printf(" %s %.3f", jt.name.c_str(), d / kMm);
-    if (d > e.axis) {
-      e.axis = d;
-      e.worst_joint = jt.name;
+Accuracy Measure(const PerformerModel& est, const SyntheticSession& s) {
+  Accuracy a;
+  const KinematicModel& truth = s.truth.kinematics;
+  for (int j = 0; j < truth.num_joints(); ++j) {
+    if (!truth.joint(j).mocap) continue;
+    const double d = (est.kinematics.joint(j).q_B - truth.joint(j).q_B).norm();
+    if (d > a.axis) {
+      a.axis = d;
+      a.worst_joint = truth.joint(j).name;
     }
   }
-  for (const ModelMarker& m : truth.markers) {
-    const int i = est.MarkerIndex(m.name);
-    EXPECT_GE(i, 0) << m.name;
-    if (i >= 0) e.marker = std::max(e.marker, (est.markers[i].y_part - m.y_part).norm());
+  for (const auto& [name, c] : est.chains) {
+    a.worst_chain_rms = std::max(a.worst_chain_rms, c.rms_residual);
+    a.all_converged &= c.convergence != ChainConvergence::kNotConverged;
   }
-  std::printf("\n%s: worst axis %.3f mm (%s), worst marker coordinate %.3f mm\n", label.c_str(), e.axis / kMm,
-              e.worst_joint.c_str(), e.marker / kMm);
-  return e;
+  if (s.free.markers.num_frames() > 0) {
+    const ConvertedTrial c = ConvertTrial(est, s.free.markers, ModelColumns(est, s.free.markers), IkOptions{});
+    double sum = 0.0;
+    int n = 0;
+    for (size_t f = 0; f < c.frames.size(); ++f) {
+      for (int j = 0; j < truth.num_joints(); ++j) {
+        if (!truth.joint(j).mocap) continue;
+        const double e = c.frames[f].theta[j] - s.free.theta[f][j];
+        sum += e * e;
+        ++n;
+      }
+    }
+    a.joint_rms = n ? std::sqrt(sum / n) : 0.0;
+  }
+  return a;
 }
 
-CalibrationOptions Options(const std::string& pose) {
+CalibrationOptions Options(const SyntheticSessionOptions& so, const SyntheticSession& s) {
   CalibrationOptions o;
-  o.reference_pose = pose;
+  o.reference_pose = so.reference_pose;
   o.markerset = "synthetic";
+  // the whole stand: its sway is periodic over it, so its mean posture is upright
+  o.zero_first = 0;
+  o.zero_last = s.zero.markers.num_frames() - 1;
   return o;
 }
 
-TEST(Calibration, ZeroPoseQuarterMillimetreNoise) {
-  const Trials t = MakeTrials("zero", 0.2 * kMm, 0.05);
-  const LabelledMarkers lm = LabelsFromModel(t.truth, t.rom.markers, "LSHO", "RSHO");
-  const PerformerModel est = Calibrate(KinematicModel::Db(), t.zero.markers, lm, t.rom.markers, lm, Options("zero"));
-  const Errors e = Compare(est, t.truth, ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  RecordProperty("worst_axis_mm", std::to_string(e.axis / kMm));
-  RecordProperty("worst_marker_mm", std::to_string(e.marker / kMm));
-  EXPECT_LT(e.axis, 2.0 * kMm) << "worst joint " << e.worst_joint;
-  EXPECT_LT(e.marker, 1.0 * kMm);
-  for (const auto& [name, c] : est.chains) {
-    EXPECT_GT(c.frames_used, 1000) << name;
-    EXPECT_LT(c.rms_residual, 1.0 * kMm) << name;
+SyntheticSessionOptions Session(uint64_t seed, double noise) {
+  SyntheticSessionOptions so;
+  so.seed = seed;
+  so.noise_sigma = noise;
+  so.rate_hz = kTestRate;
+  return so;
+}
+
+PerformerModel CalibrateSession(const SyntheticSession& s, const CalibrationOptions& o) {
+  const LabelledMarkers lm = LabelsFromModel(s.truth, s.rom.markers, "LSHO", "RSHO");
+  return Calibrate(KinematicModel::Db(), s.zero.markers, lm, s.rom.markers, lm, o);
+}
+
+TEST(Calibration, TwentyRandomPerformersFullRangeQuarterMillimetreNoise) {
+  double worst_axis = 0.0, worst_joint = 0.0;
+  int worst_axis_seed = 0, worst_joint_seed = 0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    const SyntheticSessionOptions so = Session(seed, 0.2 * kMm);
+    const SyntheticSession s = MakeSyntheticSession(KinematicModel::Db(), so);
+    const PerformerModel est = CalibrateSession(s, Options(so, s));
+    const Accuracy a = Measure(est, s);
+    std::printf("seed %2d: worst axis %.3f mm (%s), joint RMS %.3f deg, worst chain RMS %.3f mm\n", seed, a.axis / kMm,
+                a.worst_joint.c_str(), a.joint_rms / kDeg, a.worst_chain_rms / kMm);
+    EXPECT_LT(a.axis, kAxisTarget) << "seed " << seed << " joint " << a.worst_joint;
+    EXPECT_LE(a.joint_rms, kJointRmsTarget) << "seed " << seed;
+    EXPECT_TRUE(a.all_converged) << "seed " << seed;
+    for (const auto& [name, c] : est.chains) {
+      EXPECT_NE(c.convergence, ChainConvergence::kNotConverged) << "seed " << seed << " chain " << name;
+      EXPECT_LT(c.rms_residual, 1.0 * kMm) << "seed " << seed << " chain " << name;
+    }
+    if (a.axis > worst_axis) worst_axis = a.axis, worst_axis_seed = seed;
+    if (a.joint_rms > worst_joint) worst_joint = a.joint_rms, worst_joint_seed = seed;
+  }
+  std::printf("worst axis %.3f mm (seed %d), worst joint RMS %.3f deg (seed %d)\n", worst_axis / kMm, worst_axis_seed,
+              worst_joint / kDeg, worst_joint_seed);
+  RecordProperty("worst_axis_mm", std::to_string(worst_axis / kMm));
+  RecordProperty("worst_joint_rms_deg", std::to_string(worst_joint / kDeg));
+}
+
+// The CMU 41-marker set: 2 markers on the upper arms, thighs and shanks, whose poses the analytic
+// initialisation takes from the segment beyond the elbow, knee or ankle.
+TEST(Calibration, CmuMarkerSet) {
+  for (int seed = 1; seed <= 5; ++seed) {
+    SyntheticSessionOptions so = Session(100 + seed, 0.2 * kMm);
+    so.variation.marker_set = "cmu";
+    const SyntheticSession s = MakeSyntheticSession(KinematicModel::Db(), so);
+    const Accuracy a = Measure(CalibrateSession(s, Options(so, s)), s);
+    std::printf("cmu seed %d: worst axis %.3f mm (%s), joint RMS %.3f deg, worst chain RMS %.3f mm\n", 100 + seed,
+                a.axis / kMm, a.worst_joint.c_str(), a.joint_rms / kDeg, a.worst_chain_rms / kMm);
+    EXPECT_LT(a.axis, kAxisTarget) << "seed " << 100 + seed << " joint " << a.worst_joint;
+    EXPECT_TRUE(a.all_converged) << "seed " << 100 + seed;
+  }
+}
+
+TEST(Calibration, OneMillimetreNoise) {
+  for (int seed = 1; seed <= 5; ++seed) {
+    const SyntheticSessionOptions so = Session(seed, 1.0 * kMm);
+    const SyntheticSession s = MakeSyntheticSession(KinematicModel::Db(), so);
+    const PerformerModel est = CalibrateSession(s, Options(so, s));
+    const Accuracy a = Measure(est, s);
+    std::printf("seed %d at 1 mm: worst axis %.3f mm (%s), joint RMS %.3f deg\n", seed, a.axis / kMm,
+                a.worst_joint.c_str(), a.joint_rms / kDeg);
+    EXPECT_LT(a.axis, kOneMmAxisLimit) << "seed " << seed << " joint " << a.worst_joint;
+    EXPECT_LE(a.joint_rms, kOneMmJointRmsLimit) << "seed " << seed;
+    EXPECT_TRUE(a.all_converged) << "seed " << seed;
   }
 }
 
 TEST(Calibration, TPoseReference) {
-  const Trials t = MakeTrials("tpose", 0.2 * kMm, 0.05);
-  const LabelledMarkers lm = LabelsFromModel(t.truth, t.rom.markers, "LSHO", "RSHO");
-  const PerformerModel est = Calibrate(KinematicModel::Db(), t.zero.markers, lm, t.rom.markers, lm, Options("tpose"));
-  const Errors e = Compare(est, t.truth, ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  EXPECT_LT(e.axis, 2.0 * kMm) << "worst joint " << e.worst_joint;
-  EXPECT_LT(e.marker, 1.0 * kMm);
+  SyntheticSessionOptions so = Session(7, 0.2 * kMm);
+  so.reference_pose = "tpose";
+  const SyntheticSession s = MakeSyntheticSession(KinematicModel::Db(), so);
+  const Accuracy a = Measure(CalibrateSession(s, Options(so, s)), s);
+  std::printf("T-pose: worst axis %.3f mm (%s), joint RMS %.3f deg\n", a.axis / kMm, a.worst_joint.c_str(), a.joint_rms / kDeg);
+  EXPECT_LT(a.axis, kAxisTarget) << a.worst_joint;
+  EXPECT_LE(a.joint_rms, kJointRmsTarget);
+  EXPECT_TRUE(a.all_converged);
 }
 
-TEST(Calibration, OneMillimetreNoise) {
-  const Trials t = MakeTrials("zero", 1.0 * kMm, 0.05);
-  const LabelledMarkers lm = LabelsFromModel(t.truth, t.rom.markers, "LSHO", "RSHO");
-  const PerformerModel est = Calibrate(KinematicModel::Db(), t.zero.markers, lm, t.rom.markers, lm, Options("zero"));
-  const Errors e = Compare(est, t.truth, ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  EXPECT_LT(e.axis, 5.0 * kMm) << "worst joint " << e.worst_joint;
-  EXPECT_LT(e.marker, 5.0 * kMm);
+TEST(Calibration, AutomaticReferenceWindow) {
+  // the stillest part of the stand, found by itself: its mean posture is upright only to within
+  // the sway's mean over that part
+  const SyntheticSessionOptions so = Session(2, 0.2 * kMm);
+  const SyntheticSession s = MakeSyntheticSession(KinematicModel::Db(), so);
+  CalibrationOptions o;
+  o.markerset = "synthetic";
+  const Accuracy a = Measure(CalibrateSession(s, o), s);
+  std::printf("automatic window: worst axis %.3f mm (%s), joint RMS %.3f deg\n", a.axis / kMm, a.worst_joint.c_str(),
+              a.joint_rms / kDeg);
+  EXPECT_LT(a.axis, kAutomaticWindowAxisLimit) << a.worst_joint;
+  EXPECT_LE(a.joint_rms, kJointRmsTarget);
+}
+
+// --symmetric on a performer whose sides mirror each other: never worse than without it, for the
+// zero pose and the T-pose reference (at 90 deg abduction, the singularity).
+TEST(Calibration, SymmetricNeverWorseOnASymmetricPerformer) {
+  for (const char* pose : {"zero", "tpose"}) {
+    for (int seed : {3, 11}) {
+      SyntheticSessionOptions so = Session(seed, 0.2 * kMm);
+      so.variation.symmetric = true;
+      so.reference_pose = pose;
+      const SyntheticSession s = MakeSyntheticSession(KinematicModel::Db(), so);
+      CalibrationOptions o = Options(so, s);
+      const Accuracy free = Measure(CalibrateSession(s, o), s);
+      o.axes.symmetric = true;
+      const PerformerModel est = CalibrateSession(s, o);
+      const Accuracy sym = Measure(est, s);
+      std::printf("%s seed %d: worst axis %.3f mm without --symmetric, %.3f mm with; joint RMS %.3f / %.3f deg\n", pose,
+                  seed, free.axis / kMm, sym.axis / kMm, free.joint_rms / kDeg, sym.joint_rms / kDeg);
+      EXPECT_LE(sym.axis, free.axis + kSymmetricTolerance) << pose << " seed " << seed;
+      EXPECT_LE(sym.joint_rms, free.joint_rms + kSymmetricJointTolerance) << pose << " seed " << seed;
+      EXPECT_TRUE(sym.all_converged) << pose << " seed " << seed;
+    }
+  }
+}
+
+// On an asymmetric performer --symmetric fits one mirrored set of axes to both sides: each lands
+// between the two sides' truths, so it costs up to the left-right difference (segments +-10 % per
+// side differ by up to 20 %: tens of millimetres at the ankles), and the chains' RMS rises with it.
+TEST(Calibration, SymmetricOnAnAsymmetricPerformerLandsBetweenTheSides) {
+  const SyntheticSessionOptions so = Session(5, 0.2 * kMm);
+  const SyntheticSession s = MakeSyntheticSession(KinematicModel::Db(), so);
+  CalibrationOptions o = Options(so, s);
+  o.axes.symmetric = true;
+  const PerformerModel est = CalibrateSession(s, o);
+  const Accuracy a = Measure(est, s);
+  const KinematicModel& t = s.truth.kinematics;
+  double worst_excess = 0.0, worst_half = 0.0, worst_free = 0.0;
+  for (int j = 0; j < t.num_joints(); ++j) {
+    const std::string& name = t.joint(j).name;
+    if (!t.joint(j).mocap || name.rfind("l_", 0) != 0) continue;
+    const int r = t.JointIndex("r_" + name.substr(2));
+    const Eigen::Vector3d mirrored(t.joint(r).q_B.x(), -t.joint(r).q_B.y(), t.joint(r).q_B.z());
+    const double half = 0.5 * (t.joint(j).q_B - mirrored).norm();
+    const double err = std::max((est.kinematics.joint(j).q_B - t.joint(j).q_B).norm(),
+                                (est.kinematics.joint(r).q_B - t.joint(r).q_B).norm());
+    worst_half = std::max(worst_half, half);
+    worst_excess = std::max(worst_excess, err - 2.0 * half);
+  }
+  o.axes.symmetric = false;
+  const Accuracy free = Measure(CalibrateSession(s, o), s);
+  worst_free = free.axis;
+  std::printf("asymmetric performer with --symmetric: worst axis %.3f mm (%s), half the worst left-right difference "
+              "%.3f mm, joint RMS %.3f deg, worst chain RMS %.3f mm; without: worst axis %.3f mm, joint RMS %.3f deg, "
+              "worst chain RMS %.3f mm\n",
+              a.axis / kMm, a.worst_joint.c_str(), worst_half / kMm, a.joint_rms / kDeg, a.worst_chain_rms / kMm,
+              worst_free / kMm, free.joint_rms / kDeg, free.worst_chain_rms / kMm);
+  // each axis lands between the side's truth and the other side's mirrored truth
+  EXPECT_LT(worst_excess, kSymmetricBetweenTolerance);
+  EXPECT_LT(worst_free, kAxisTarget);
+}
+
+TEST(Calibration, AChainTheTrialNeverMovesIsNamedWithTheMissingMotion) {
+  const KinematicModel db = KinematicModel::Db();
+  const PerformerModel truth = MakeSyntheticPerformer(db, RandomPerformerShape(db, 4));
+  SyntheticTrialOptions zo;
+  zo.motion = SyntheticMotion::kZero;
+  zo.seconds = 2.0;
+  zo.rate_hz = kTestRate;
+  const SyntheticTrial zero = MakeSyntheticTrial(truth, zo);
+  SyntheticTrialOptions ro;
+  ro.motion = SyntheticMotion::kRom;
+  ro.seconds = 12.0;
+  ro.rate_hz = kTestRate;
+  ro.held_joints = {"l_shoulder_flex", "l_shoulder_abd", "l_shoulder_rot", "l_elbow"};
+  const SyntheticTrial still_arm = MakeSyntheticTrial(truth, ro);
+  const LabelledMarkers lm = LabelsFromModel(truth, zero.markers, "LSHO", "RSHO");
+  try {
+    Calibrate(db, zero.markers, lm, still_arm.markers, lm, CalibrationOptions{});
+    FAIL() << "a ROM trial without left-arm motion calibrated";
+  } catch (const CalibrationError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("left_arm never moves"), std::string::npos) << what;
+    EXPECT_NE(what.find("shoulder abduction"), std::string::npos) << what;
+    EXPECT_NE(what.find("elbow flexion"), std::string::npos) << what;
+  }
+  // the arm moves but the elbow never bends
+  ro.held_joints = {"r_elbow"};
+  const SyntheticTrial straight_elbow = MakeSyntheticTrial(truth, ro);
+  try {
+    Calibrate(db, zero.markers, lm, straight_elbow.markers, lm, CalibrationOptions{});
+    FAIL() << "a ROM trial without right elbow flexion calibrated";
+  } catch (const CalibrationError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("right_arm"), std::string::npos) << what;
+    EXPECT_NE(what.find("r_elbow"), std::string::npos) << what;
+    EXPECT_NE(what.find("lacks elbow flexion"), std::string::npos) << what;
+  }
 }
 
 }  // namespace

@@ -72,6 +72,35 @@ TEST_F(ZeroConfigurationTest, BodyFrameFromShouldersAndVertical) {
   }
 }
 
+TEST_F(ZeroConfigurationTest, MeanPostureNotOneFramesSway) {
+  // the stand sways about the ankles by up to 0.3 deg, periodic over the trial; the middle frame
+  // alone is tilted by up to that, which moves the feet's markers in B by millimetres
+  const SyntheticTrial t = Stand(3.0);
+  const LabelledMarkers lm = Labels(t.markers);
+  FrameWindow w;
+  w.first = 0;
+  w.last = t.markers.num_frames() - 1;
+  const ZeroConfiguration zero = MeasureZeroConfiguration(t.markers, lm, w);
+  const std::vector<BodyPoint> truth_points = truth_.BodyPoints();
+  double worst = 0.0;
+  for (int i = 0; i < lm.size(); ++i) {
+    const double e = (zero.p_ref_B[i] - truth_points[truth_.MarkerIndex(lm.names[i])].p0_B).norm();
+    EXPECT_LT(e, 0.1e-3) << lm.names[i];
+    worst = std::max(worst, e);
+  }
+  // the sway is there: some frames' postures differ from the mean by millimetres at the feet
+  const int heel = truth_.MarkerIndex("LHEE");
+  const Eigen::Vector3d up_zero = zero.X_world_B.linear() * (-zero.p_ref_B[heel]);
+  double sway = 0.0;
+  for (const Eigen::Matrix3Xd& f : t.markers.frames) {
+    const Eigen::Vector3d up = (f.col(lm.columns[lm.left_shoulder]) + f.col(lm.columns[lm.right_shoulder])) / 2 -
+                               f.col(lm.columns[heel]);
+    sway = std::max(sway, (up - up_zero).norm());
+  }
+  EXPECT_GT(sway, 3e-3) << "the stand hardly sways";
+  RecordProperty("worst_marker_mm", std::to_string(worst * 1e3));
+}
+
 TEST_F(ZeroConfigurationTest, StillestWindowSkipsACrouch) {
   // a perfectly still crouch first, then a standing zero pose with a little sway
   const MarkerTrial trial = Concat(Crouch(2.0).markers, Stand(2.0).markers);
