@@ -337,9 +337,13 @@ class ChainProblem : public ceres::EvaluationCallback {
   // angles held the markers are affine in the axis locations (every exp(theta xi) maps a point p to
   // R p + (I - R) q), so this is linear least squares: one Gauss-Newton step solves it.
   // The weak prior of Solve keeps unexcited directions at their start.
-  void AxesFromAnalyticAngles(double axis_prior_sigma, double robust_loss) {
+  // Held joints (AxisEstimationOptions::held_joints) keep their coordinates here as in Solve.
+  void AxesFromAnalyticAngles(const AxisEstimationOptions& opt) {
+    const double axis_prior_sigma = opt.axis_prior_sigma, robust_loss = opt.robust_loss;
     std::copy(theta_analytic_.begin(), theta_analytic_.end(), theta_.begin());
     const int na = 2 * n_theta_;
+    const std::vector<int> held = HeldCoordinates(opt);
+    if (static_cast<int>(held.size()) == na) return;
     // with a robust loss, iteratively reweighted (Huber weights of the markers' residuals)
     const int rounds = robust_loss > 0 ? 4 : 1;
     for (int round = 0; round < rounds; ++round) {
@@ -370,6 +374,12 @@ class ChainProblem : public ceres::EvaluationCallback {
       const double w = axis_prior_sigma > 0 ? std::pow(std::max(rms, 1e-5) / axis_prior_sigma, 2) : 1e-12;
       H.diagonal().array() += w;
       g += w * (a - a0);
+      for (int i : held) {
+        H.row(i).setZero();
+        H.col(i).setZero();
+        H(i, i) = 1.0;
+        g[i] = 0.0;
+      }
       const Eigen::VectorXd delta = -H.ldlt().solve(g);
       if (!delta.allFinite()) break;
       for (int i = 0; i < na; ++i) axis_[i] += delta[i];
@@ -558,17 +568,7 @@ class ChainProblem : public ceres::EvaluationCallback {
                                  loss, theta, axis_.data());
       }
     }
-    // held joints keep their location (in a symmetric problem, a held joint of either side)
-    std::vector<int> held;
-    for (int k = 0; k < n_theta_; ++k) {
-      for (const Side& side : sides_) {
-        const std::string& name = model_.joint(side.joints[k]).name;
-        if (std::find(opt.held_joints.begin(), opt.held_joints.end(), name) != opt.held_joints.end()) {
-          held.insert(held.end(), {2 * k, 2 * k + 1});
-          break;
-        }
-      }
-    }
+    const std::vector<int> held = HeldCoordinates(opt);
     if (static_cast<int>(held.size()) == 2 * n_theta_) {
       problem.SetParameterBlockConstant(axis_.data());
     } else if (!held.empty()) {
@@ -587,6 +587,22 @@ class ChainProblem : public ceres::EvaluationCallback {
     ceres::Solve(so, &problem, &summary);
     PrepareForEvaluation(false, true);  // caches at the solution
     return summary;
+  }
+
+  // The axis parameters of held joints: they keep their location (in a symmetric problem, a held
+  // joint of either side).
+  std::vector<int> HeldCoordinates(const AxisEstimationOptions& opt) const {
+    std::vector<int> held;
+    for (int k = 0; k < n_theta_; ++k) {
+      for (const Side& side : sides_) {
+        const std::string& name = model_.joint(side.joints[k]).name;
+        if (std::find(opt.held_joints.begin(), opt.held_joints.end(), name) != opt.held_joints.end()) {
+          held.insert(held.end(), {2 * k, 2 * k + 1});
+          break;
+        }
+      }
+    }
+    return held;
   }
 
   // Writes the estimated locations into `model` for every side.
@@ -1018,7 +1034,7 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
         problem.AnalyticAngles();
         bool analytic = true;
         for (int s = 0; s < num_sides; ++s) analytic &= problem.AnalyticFrames(s) >= kMinFramesPerUnknown * unknowns;
-        if (analytic) problem.AxesFromAnalyticAngles(opt.axis_prior_sigma, opt.robust_loss);
+        if (analytic) problem.AxesFromAnalyticAngles(opt);
         problem.FitAngles(analytic);
         // a joint the trial never moves leaves its axis unobservable
         for (int s = 0; s < num_sides; ++s) {
