@@ -449,7 +449,7 @@ class ChainProblem : public ceres::EvaluationCallback {
   // with the axes held from its analytic angles, its neighbours' angles, the reference pose and 0;
   // the best fit kept. Returns how many frames improved.
   int ResolveOutlierFrames(const std::vector<double>& threshold) {
-    PrepareForEvaluation(false, true);
+    PrepareForEvaluation(false, false);  // the caches, unless they are already at the current angles
     std::vector<int> outliers;
     std::vector<double> before, now;
     for (size_t f = 0; f < frames_.size(); ++f) {
@@ -493,8 +493,10 @@ class ChainProblem : public ceres::EvaluationCallback {
     }
     int improved = 0;
     for (size_t n = 0; n < outliers.size(); ++n) improved += now[n] < 0.5 * before[n];
-    evaluated_ = false;
-    PrepareForEvaluation(false, true);  // caches at the new angles
+    if (!outliers.empty()) {
+      evaluated_ = false;  // SolveFrame left trial angles in the outliers' caches
+      PrepareForEvaluation(false, true);  // caches at the new angles
+    }
     return improved;
   }
 
@@ -544,11 +546,10 @@ class ChainProblem : public ceres::EvaluationCallback {
     if (opt.axis_prior_sigma > 0) {
       double marker_sigma = opt.marker_sigma;
       if (marker_sigma == 0.0) {
-        PrepareForEvaluation(false, true);
+        PrepareForEvaluation(false, false);
         marker_sigma = 0.0;
         for (size_t s = 0; s < sides_.size(); ++s) marker_sigma = std::max(marker_sigma, Rms(static_cast<int>(s)));
         marker_sigma = std::max(marker_sigma, 1e-5);
-        evaluated_ = false;
       }
       problem.AddResidualBlock(new AxisPrior(axis_start_, opt.axis_prior_sigma / marker_sigma), nullptr, axis_.data());
     }
