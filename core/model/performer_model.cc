@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <tuple>
+#include <utility>
 
 #include <tinyxml2.h>
 #include <yaml-cpp/yaml.h>
@@ -44,6 +46,16 @@ class Reader {
     if (!parent.IsMap() || !parent[key]) Fail(field + "." + key, "missing");
     return parent[key];
   }
+  /// `parent[key]` of a map (an undefined node when absent); fails when `parent` is not a map.
+  YAML::Node Child(const YAML::Node& parent, const std::string& key, const std::string& field) const {
+    if (!parent.IsMap()) Fail(field, "expected a map");
+    return parent[key];
+  }
+  /// The name a map key gives (a part, marker, joint or chain); fails for a key that is a list or map.
+  std::string Key(const YAML::Node& key, const std::string& field) const {
+    if (!key.IsScalar()) Fail(field, "a key that is a list or map, not a name");
+    return key.Scalar();
+  }
   double Number(const YAML::Node& n, const std::string& field) const {
     double v;
     try {
@@ -73,6 +85,11 @@ class Reader {
     } catch (const YAML::Exception&) {
       Fail(field, "not an integer");
     }
+  }
+  /// [first, last] frame numbers.
+  std::pair<int, int> Frames(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsSequence() || n.size() != 2) Fail(field, "expected [first, last]");
+    return {Int(n[0], field + "[0]"), Int(n[1], field + "[1]")};
   }
 
  private:
@@ -208,12 +225,15 @@ PerformerModel LoadPerformerModel(const std::string& path) {
 
 PerformerModel LoadPerformerModel(const std::string& path, const KinematicModel& db) {
   if (!std::filesystem::exists(path)) throw PerformerModelError(path + ": no such file");
-  YAML::Node root;
+  YAML::Node loaded;
   try {
-    root = YAML::LoadFile(path);
+    loaded = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
     throw PerformerModelError(path + ": not a readable YAML file: " + e.what());
   }
+  // read through const nodes: yaml-cpp's non-const operator[] turns a node into a map; const and
+  // non-const alike throw YAML::BadSubscript on a scalar, so every subscript below is of a map
+  const YAML::Node& root = loaded;
   const Reader rd(path);
   if (!root.IsMap() || !root["mimic_performer_model"]) {
     rd.Fail("mimic_performer_model", "missing: not a mimic performer model");
@@ -229,17 +249,15 @@ PerformerModel LoadPerformerModel(const std::string& path, const KinematicModel&
   model.name = root["name"] ? rd.Str(root["name"], "name") : "";
   model.kinematics = db;
   if (const YAML::Node src = root["source"]) {
-    if (src["zero"]) {
-      model.source.zero_file = rd.Str(rd.Need(src["zero"], "file", "source.zero"), "source.zero.file");
-      const YAML::Node fr = rd.Need(src["zero"], "frames", "source.zero");
-      model.source.zero_first = rd.Int(fr[0], "source.zero.frames[0]");
-      model.source.zero_last = rd.Int(fr[1], "source.zero.frames[1]");
+    if (const YAML::Node zero = rd.Child(src, "zero", "source")) {
+      model.source.zero_file = rd.Str(rd.Need(zero, "file", "source.zero"), "source.zero.file");
+      std::tie(model.source.zero_first, model.source.zero_last) =
+          rd.Frames(rd.Need(zero, "frames", "source.zero"), "source.zero.frames");
     }
-    if (src["rom"]) {
-      model.source.rom_file = rd.Str(rd.Need(src["rom"], "file", "source.rom"), "source.rom.file");
-      const YAML::Node fr = rd.Need(src["rom"], "frames", "source.rom");
-      model.source.rom_first = rd.Int(fr[0], "source.rom.frames[0]");
-      model.source.rom_last = rd.Int(fr[1], "source.rom.frames[1]");
+    if (const YAML::Node rom = src["rom"]) {
+      model.source.rom_file = rd.Str(rd.Need(rom, "file", "source.rom"), "source.rom.file");
+      std::tie(model.source.rom_first, model.source.rom_last) =
+          rd.Frames(rd.Need(rom, "frames", "source.rom"), "source.rom.frames");
     }
     if (src["reference_pose"]) model.source.reference_pose = rd.Str(src["reference_pose"], "source.reference_pose");
     if (src["reused_model"]) model.source.reused_model = rd.Str(src["reused_model"], "source.reused_model");
@@ -253,7 +271,7 @@ PerformerModel LoadPerformerModel(const std::string& path, const KinematicModel&
   const YAML::Node parts = rd.Need(root, "parts", "");
   if (!parts.IsMap()) rd.Fail("parts", "expected a map of body parts");
   for (const auto& kv : parts) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = rd.Key(kv.first, "parts");
     if (!BodyPartFromName(name)) rd.Fail("parts." + name, "unknown body part");
   }
   std::set<std::string> marker_names;
@@ -265,7 +283,7 @@ PerformerModel LoadPerformerModel(const std::string& path, const KinematicModel&
     if (!markers) continue;
     if (!markers.IsMap()) rd.Fail("parts." + pname + ".markers", "expected a map name: [x, y, z]");
     for (const auto& m : markers) {
-      const std::string mname = m.first.as<std::string>();
+      const std::string mname = rd.Key(m.first, "parts." + pname + ".markers");
       const std::string field = "parts." + pname + ".markers." + mname;
       if (!marker_names.insert(mname).second) rd.Fail(field, "marker named twice");
       model.markers.push_back({mname, p, rd.Vec3(m.second, field, kMm)});
@@ -277,7 +295,7 @@ PerformerModel LoadPerformerModel(const std::string& path, const KinematicModel&
   const YAML::Node joints = rd.Need(root, "joints", "");
   if (!joints.IsMap()) rd.Fail("joints", "expected a map of joints");
   for (const auto& kv : joints) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = rd.Key(kv.first, "joints");
     if (db.JointIndex(name) < 0) rd.Fail("joints." + name, "not a joint of DB");
   }
   for (int j = 0; j < db.num_joints(); ++j) {
@@ -303,8 +321,9 @@ PerformerModel LoadPerformerModel(const std::string& path, const KinematicModel&
 
   if (const YAML::Node chains = root["chains"]; chains && chains.IsMap()) {
     for (const auto& kv : chains) {
-      const std::string name = kv.first.as<std::string>();
+      const std::string name = rd.Key(kv.first, "chains");
       const std::string field = "chains." + name;
+      if (!kv.second.IsMap()) rd.Fail(field, "expected a map");
       ChainReport c;
       if (kv.second["frames_used"]) c.frames_used = rd.Int(kv.second["frames_used"], field + ".frames_used");
       if (kv.second["frames_skipped"]) c.frames_skipped = rd.Int(kv.second["frames_skipped"], field + ".frames_skipped");

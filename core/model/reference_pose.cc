@@ -36,16 +36,20 @@ Eigen::VectorXd ReferencePose(const KinematicModel& model, const std::string& na
     throw std::invalid_argument("reference pose '" + name_or_file +
                                 "': neither zero, tpose, apose nor an existing YAML file");
   }
-  YAML::Node root;
+  YAML::Node loaded;
   try {
-    root = YAML::LoadFile(name_or_file);
+    loaded = YAML::LoadFile(name_or_file);
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(name_or_file + ": not a readable YAML file: " + e.what());
   }
+  // read through a const node, of a map only: operator[] throws YAML::BadSubscript on a scalar
+  const YAML::Node& root = loaded;
+  if (!root.IsMap()) throw std::invalid_argument(name_or_file + ": expected a map with joints: {name: degrees}");
   const YAML::Node joints = root["joints"];
   if (!joints || !joints.IsMap()) throw std::invalid_argument(name_or_file + ": joints: missing (a map name: degrees)");
   for (const auto& kv : joints) {
-    const std::string name = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) throw std::invalid_argument(name_or_file + ": joints: a key that is a list or map, not a joint name");
+    const std::string name = kv.first.Scalar();
     const int j = model.JointIndex(name);
     if (j < 0) throw std::invalid_argument(name_or_file + ": joints." + name + ": not a joint of the model");
     double deg;

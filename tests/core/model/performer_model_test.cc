@@ -117,6 +117,28 @@ TEST_F(PerformerModelFile, MarkerNamedTwice) {
   EXPECT_NE(e.find("marker named twice"), std::string::npos) << e;
 }
 
+// Found by tests/fuzz/run_fuzzer.sh model: yaml-cpp's exceptions (BadSubscript on a scalar,
+// TypedBadConversion of a key that is a list) escaped the loader instead of a PerformerModelError.
+TEST_F(PerformerModelFile, SectionsAndKeysOfTheWrongKind) {
+  struct Edit {
+    const char* from;
+    const char* to;
+    const char* expected;
+  };
+  const Edit edits[] = {
+      {"source:\n  zero:", "source: here\nsource_old:\n  zero:", "source: expected a map"},
+      {"frames: [", "frames: 7\n    frames_old: [", "source.zero.frames: expected [first, last]"},
+      {"\n  torso:\n    G:", "\n  [torso]: 1\n  torso:\n    G:", "parts: a key that is a list or map"},
+      {"C7: [", "[C7]: [", "parts.torso.markers: a key that is a list or map"},
+      {"\n  l_knee:", "\n  {l_knee: 1}: 0\n  l_knee:", "joints: a key that is a list or map"},
+      {"\nchains:", "\nchains:\n  l_arm: 3\nchains_old:", "chains.l_arm: expected a map"},
+  };
+  for (const Edit& edit : edits) {
+    const std::string e = ErrorOfEdited(edit.from, edit.to);
+    EXPECT_NE(e.find(std::string("edited.yaml: ") + edit.expected), std::string::npos) << edit.to << " -> " << e;
+  }
+}
+
 TEST_F(PerformerModelFile, NotAModel) {
   const std::string path = dir_ + "/not_a_model.yaml";
   std::ofstream(path) << "hello: world\n";
@@ -163,6 +185,27 @@ TEST(ReferencePose, NamedAndFilePoses) {
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("joints.l_elbow"), std::string::npos) << e.what();
+  }
+}
+
+// Found by tests/fuzz/run_fuzzer.sh model: a pose file that is not a map threw YAML::BadSubscript,
+// a joint key that is a list YAML::TypedBadConversion.
+TEST(ReferencePose, FilesOfTheWrongShape) {
+  const KinematicModel db = KinematicModel::Db();
+  const std::string path = ::testing::TempDir() + "/pose_shape.yaml";
+  const std::pair<const char*, const char*> cases[] = {
+      {"hello\n", ": expected a map with joints"},
+      {"- joints\n", ": expected a map with joints"},
+      {"joints: {[l_elbow]: 20}\n", ": joints: a key that is a list or map"},
+  };
+  for (const auto& [text, expected] : cases) {
+    std::ofstream(path) << text;
+    try {
+      ReferencePose(db, path);
+      ADD_FAILURE() << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(path + expected), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -1,5 +1,5 @@
 // Writes small C3D files to seed the C3D reader fuzzer's corpus: every processor type and
-// storage, long labels (LABELS2), descriptions, first frame 0, gaps. Usage: c3d_fuzz_seeds DIR
+// storage, long labels (LABELS2), descriptions, first frame 0, gaps. Usage: c3d_reader_fuzz_seeds DIR
 
 #include <cmath>
 #include <cstdio>
@@ -54,6 +54,6 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::printf("c3d_fuzz_seeds: wrote %d files to %s\n", written, dir.c_str());
+  std::printf("c3d_reader_fuzz_seeds: wrote %d files to %s\n", written, dir.c_str());
   return 0;
 }
