@@ -289,6 +289,7 @@ MarkerTrial ReadTrcText(std::string_view text, std::string source, const TrcOpti
     if (Trim(line).empty()) continue;
     const std::vector<std::string_view> cells =
         line.find('\t') != std::string_view::npos ? SplitTabs(line) : SplitWords(line);
+    if (cells.empty()) continue;  // only other white space (a vertical tab, a form feed): blank too
     const auto frame_number = ParseNumber(cells[0]);
     if (!frame_number || !std::isfinite(*frame_number)) {
       if (data_started) ++skipped_lines;

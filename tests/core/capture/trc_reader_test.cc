@@ -163,6 +163,16 @@ TEST(TrcReader, WindowsLineEndsAndAByteOrderMark) {
   EXPECT_FALSE(t.visible(1, 1));
 }
 
+// Found by tests/fuzz/run_fuzzer.sh trc: a line of white space other than blanks, tabs and line
+// ends (a vertical tab, a form feed) split into no cells, and its first cell was read past the end.
+TEST(TrcReader, LinesOfOtherWhiteSpaceAreBlank) {
+  const MarkerTrial t = Read(With("\n1\t", "\v\n\f \v\n1\t"));
+  EXPECT_TRUE(t.warnings.empty()) << Warnings(t);
+  ASSERT_EQ(t.num_frames(), 3);
+  EXPECT_EQ(t.first_frame, 1);
+  EXPECT_NEAR(t.frames[0](0, 0), 0.1, kTol);
+}
+
 TEST(TrcReader, NotATrcFile) {
   EXPECT_NE(ErrorOf("").find("test.trc: line 1: does not start with PathFileType"), std::string::npos);
   EXPECT_NE(ErrorOf("hello\n").find("not a TRC file"), std::string::npos);
