@@ -106,6 +106,9 @@ YAML::Node PoseNode(const Eigen::Isometry3d& X) {
 Eigen::Isometry3d ReadPose(const Reader& rd, const YAML::Node& n, const std::string& field) {
   const Eigen::Vector3d p = rd.Vec3(rd.Need(n, "position", field), field + ".position", kMm);
   const Eigen::Vector3d r = rd.Vec3(rd.Need(n, "rotation_vector", field), field + ".rotation_vector", kDeg);
+  // SavePerformerModel writes angles up to 180 deg; beyond a turn a file is wrong, and a huge finite
+  // one would overflow |r|^2 in RotationFromVector into a NaN rotation
+  if (!(r.norm() <= 2.0 * M_PI)) rd.Fail(field + ".rotation_vector", "more than one turn (360 deg)");
   return PoseFromVectors(r, p);
 }
 

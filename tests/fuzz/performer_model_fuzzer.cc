@@ -1,6 +1,7 @@
 // libFuzzer target for the YAML loaders of user files under core/model: the performer model
 // (LoadPerformerModel) and the reference pose (ReferencePose with a file). Each input is one file
-// (held in a memfd, so no disk is touched) given to both. Any input must give the loader's
+// (held in a memfd, so no disk is touched), given to the model loader when it holds the model's
+// version key and to the pose loader otherwise. Any input must give the loader's
 // documented error (PerformerModelError; std::invalid_argument for the pose) whose message names
 // the file, or a consistent result: a model with uniquely named markers at finite positions,
 // finite part frames with rotations, finite axis points and human limits in order; a pose of one
@@ -17,6 +18,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "core/model/performer_model.h"
 #include "core/model/reference_pose.h"
@@ -85,15 +87,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const mimic::KinematicModel db = mimic::KinematicModel::Db();
   static const InputFile file;
   file.Write(data, size);
-  try {
-    CheckModel(mimic::LoadPerformerModel(file.path, db), db);
-  } catch (const mimic::PerformerModelError& e) {
-    mimic::fuzz::CheckMessage(e.what(), file.path);  // a clear error is a fine answer to a bad file
-  }
-  try {
-    CheckPose(mimic::ReferencePose(db, file.path), db);
-  } catch (const std::invalid_argument& e) {
-    mimic::fuzz::CheckMessage(e.what(), file.path);
+  // a file with the model's version key goes to the model loader, any other to the pose loader
+  // (each YAML parse is most of an execution's cost)
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  if (text.find("mimic_performer_model") != std::string_view::npos) {
+    try {
+      CheckModel(mimic::LoadPerformerModel(file.path, db), db);
+    } catch (const mimic::PerformerModelError& e) {
+      mimic::fuzz::CheckMessage(e.what(), file.path);  // a clear error is a fine answer to a bad file
+    }
+  } else {
+    try {
+      CheckPose(mimic::ReferencePose(db, file.path), db);
+    } catch (const std::invalid_argument& e) {
+      mimic::fuzz::CheckMessage(e.what(), file.path);
+    }
   }
   return 0;
 }

@@ -13,7 +13,8 @@
 #         model      the performer-model and reference-pose YAML loaders
 #         all        each of them in turn
 # One line per target on stdout: "<target>: N executions in S s, clean" or "..., FINDING ...".
-# The fuzzer runs under nice -n 19 (MIMIC_FUZZ_NICE), one process.
+# The fuzzer runs under nice -n 19 (MIMIC_FUZZ_NICE), one process; ASan records 4 frames of each
+# allocation's stack (ASAN_OPTIONS overrides), the cost of the YAML targets being mostly allocation.
 #
 # Environment: MIMIC_FUZZ_DIR  build and corpus folder (default <repo>/build-fuzz; one folder per
 #                              target beneath it)
@@ -21,7 +22,7 @@
 #                              clang++-14 .. clang++-19 that can link -fsanitize=fuzzer)
 #              MIMIC_DATA_DIR  shared data folder holding mocap/ (default <repo>/../shared/data)
 #              MIMIC_FUZZ_MAX_LEN  largest input the fuzzer makes, bytes (default per target:
-#                              c3d 65536, trc 16384, markerset 4096, model 16384)
+#                              c3d 65536, trc 16384, markerset 4096, model 8192)
 # Exit status: 0 clean, 1 a finding (the input is saved in MIMIC_FUZZ_DIR/TARGET/artifacts/), 2 set-up.
 set -euo pipefail
 
@@ -91,7 +92,7 @@ configure() {
       libs=(-lyaml-cpp)
       shared_dirs=("$root/core/markersets") shared_match=(-name '*.yaml') ;;
     model)
-      name=performer_model max_len=16384
+      name=performer_model max_len=8192
       sources=("$c"/model/performer_model.cc "$c"/model/reference_pose.cc "$c"/kinematics/kinematic_model.cc
                "$c"/kinematics/forward_kinematics.cc "$c"/kinematics/body_part.cc "$c"/kinematics/twist.cc
                "$c"/resources/resource_path.cc)
@@ -108,9 +109,11 @@ run_target() {
   local dir="$out/$1" fuzzer="$out/${name}_fuzzer" seeder="$out/${name}_fuzz_seeds"
   mkdir -p "$dir/corpus" "$dir/seeds" "$dir/seeds_shared" "$dir/artifacts"
 
-  # build when a source is newer than the binary
-  if [ ! -x "$fuzzer" ] || [ ! -x "$seeder" ] ||
-     [ -n "$(find "$root/core" "$root/tests/fuzz" -newer "$fuzzer" -print -quit)" ]; then
+  # build when a file of the target's (its tests/fuzz files, the folders of its sources) is newer
+  local deps=("$root/tests/fuzz/${name}_"* "$root/tests/fuzz/fuzz_check.h")
+  local s
+  for s in "${sources[@]}"; do deps+=("$(dirname "$s")"); done
+  if [ ! -x "$fuzzer" ] || [ ! -x "$seeder" ] || [ -n "$(find "${deps[@]}" -newer "$fuzzer" -print -quit)" ]; then
     log "building $fuzzer"
     "$cxx" "${common[@]}" -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
       "$root/tests/fuzz/${name}_fuzzer.cc" "${sources[@]}" "${libs[@]}" -o "$fuzzer"
@@ -119,6 +122,7 @@ run_target() {
   fi
 
   # seeds: generated files, and links to the repository's and the shared files (never copies)
+  find "$dir/seeds" -type f -delete
   "$seeder" "$dir/seeds" >&2
   find "$dir/seeds_shared" -type l -delete
   local shared=0 d f
@@ -137,7 +141,7 @@ run_target() {
   log "fuzzing $1 (${limit[*]})"
   start="$(date +%s)"
   set +e
-  ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}" \
+  ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:malloc_context_size=4}" UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}" \
     nice -n "${MIMIC_FUZZ_NICE:-19}" "$fuzzer" "$dir/corpus" "$dir/seeds" "$dir/seeds_shared" \
     "${dict[@]}" "${limit[@]}" -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$dir/artifacts/" > "$dir/fuzz.log" 2>&1

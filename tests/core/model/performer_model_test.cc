@@ -132,6 +132,9 @@ TEST_F(PerformerModelFile, SectionsAndKeysOfTheWrongKind) {
       {"C7: [", "[C7]: [", "parts.torso.markers: a key that is a list or map"},
       {"\n  l_knee:", "\n  {l_knee: 1}: 0\n  l_knee:", "joints: a key that is a list or map"},
       {"\nchains:", "\nchains:\n  l_arm: 3\nchains_old:", "chains.l_arm: expected a map"},
+      // a finite angle whose square overflows gave a NaN frame (seen in review, not by the fuzzer)
+      {"\n  rotation_vector: [", "\n  rotation_vector: [1e200, 0, 0]\n  rotation_vector_old: [",
+       "body_frame_in_zero_trial.rotation_vector: more than one turn (360 deg)"},
   };
   for (const Edit& edit : edits) {
     const std::string e = ErrorOfEdited(edit.from, edit.to);
