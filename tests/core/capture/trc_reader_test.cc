@@ -163,8 +163,9 @@ TEST(TrcReader, WindowsLineEndsAndAByteOrderMark) {
   EXPECT_FALSE(t.visible(1, 1));
 }
 
-// Found by tests/fuzz/run_fuzzer.sh trc: a line of white space other than blanks, tabs and line
-// ends (a vertical tab, a form feed) split into no cells, and its first cell was read past the end.
+// Seen in review and shown with the TRC fuzz target under UBSan (tests/fuzz/run_fuzzer.sh trc): a
+// line of white space other than blanks, tabs and line ends (a vertical tab, a form feed) split into
+// no cells, and its first cell was read past the end.
 TEST(TrcReader, LinesOfOtherWhiteSpaceAreBlank) {
   const MarkerTrial t = Read(With("\n1\t", "\v\n\f \v\n1\t"));
   EXPECT_TRUE(t.warnings.empty()) << Warnings(t);
