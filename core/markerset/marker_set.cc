@@ -49,15 +49,33 @@ std::string FileStem(const std::string& source) {
   return std::filesystem::path(source).stem().string();
 }
 
+/// `text` with control characters written as \xNN: names from a file go into messages, and a NUL
+/// would end what() there.
+std::string Printable(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xf];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 /// Builds messages "<source>: <field>: <text>".
 class Reporter {
  public:
   explicit Reporter(const std::string& source) : source_(source) {}
   [[noreturn]] void Fail(const std::string& field, const std::string& text) const {
-    throw MarkerSetError(source_ + ": " + field + ": " + text);
+    throw MarkerSetError(source_ + ": " + Printable(field) + ": " + Printable(text));
   }
   std::string Warning(const std::string& field, const std::string& text) const {
-    return source_ + ": " + field + ": " + text;
+    return source_ + ": " + Printable(field) + ": " + Printable(text);
   }
 
  private:

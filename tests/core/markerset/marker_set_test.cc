@@ -625,5 +625,12 @@ TEST(ShippedMarkerSets, OpenSimMatchesGait2354HamnerAndRajagopalLabels) {
   for (std::size_t c = 47; c < rajagopal.size(); ++c) EXPECT_EQ(r.labels[c].kind, LabelKind::kIgnored) << rajagopal[c];
 }
 
+// Found by tests/fuzz/run_fuzzer.sh markerset: a name from the file holding a NUL ended the message
+// (what()) right after the file name; control characters are written as \xNN.
+TEST(MarkerSetErrors, ControlCharactersOfNamesArePrintable) {
+  const std::string e = ErrorOf(std::string(kValidYaml) + "\n\"a\\0b\\x01\": 1\n");
+  EXPECT_NE(e.find("test.yaml: a\\x00b\\x01: unknown field"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace mimic
