@@ -155,7 +155,7 @@ Drops CountedDrops(uint64_t published, const std::string& ik_log, const std::str
                Count(lim, "transitions \\(") + Count(lim, "poses during them");
   d.possible += Count(lim, "failed plans");
   const std::string plant = LastLine(plant_log, "mimic-plant: ");
-  d.certain += Count(plant, "rejected\\)");
+  d.certain += Count(plant, "rejected");
   d.possible += Count(plant, "lost");
   d.detail += lim.substr(0, 300) + "\n" + plant;
   return d;
