@@ -30,20 +30,47 @@
 
 namespace mimic::nodes {
 
+/// DDS ownership of a stream, for a hot standby: with `exclusive`, a reader takes each sample from
+/// the strongest of the writers that are alive and on time, and a writer offers `strength`. An
+/// exclusive writer's liveliness is asserted by its writes (MANUAL_BY_TOPIC, lease
+/// kStandbyLeaseNs) and it offers a deadline of kStandbyDeadlineNs, which the reader requests too:
+/// a writer that died or went silent loses the stream within that deadline (DDS 1.4, 2.2.3.23).
+/// Exclusive endpoints do not match shared ones: every reader of an exclusive stream must ask for
+/// it too.
+struct Ownership {
+  bool exclusive = false;
+  uint32_t strength = 0;  ///< a writer's OWNERSHIP_STRENGTH (exclusive only)
+};
+inline constexpr int64_t kStandbyLeaseNs = 35'000'000;
+/// An exclusive stream's deadline: a silent owner also loses its instance after it (DDS 1.4, 2.2.3.7).
+inline constexpr int64_t kStandbyDeadlineNs = 30'000'000;
+inline constexpr int64_t kStandbyAnnouncementNs = 10'000'000;
+
 /// Writes samples of topic T (topics.h) with T's writer profile.
 template <class T>
 class Writer : private eprosima::fastdds::dds::DataWriterListener {
  public:
   using Msg = typename T::Msg;
 
-  /// Throws DdsError naming the topic and profile when the writer cannot be created.
-  explicit Writer(Participant& participant) : participant_(participant) {
+  /// With `ownership.exclusive`, an exclusive writer of that strength (Ownership). Throws DdsError
+  /// naming the topic and profile when the writer cannot be created.
+  explicit Writer(Participant& participant, const Ownership& ownership = {}) : participant_(participant) {
     eprosima::fastdds::dds::DataWriterQos qos;
     if (participant.publisher()->get_datawriter_qos_from_profile(T::kWriterProfile, qos) !=
         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       throw DdsError(std::string("topic ") + T::kName + ": no writer profile '" + T::kWriterProfile + "'");
     }
     if (!participant.shares_memory()) qos.data_sharing().off();  // participant.h: shared_memory
+    if (ownership.exclusive) {
+      qos.ownership().kind = eprosima::fastdds::dds::EXCLUSIVE_OWNERSHIP_QOS;
+      qos.ownership_strength().value = ownership.strength;
+      // alive while it writes: each sample asserts the writer's liveliness (a frame every ~10 ms)
+      qos.deadline().period = eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(kStandbyDeadlineNs));
+      qos.liveliness().kind = eprosima::fastdds::dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+      qos.liveliness().lease_duration = eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(kStandbyLeaseNs));
+      qos.liveliness().announcement_period =
+          eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(kStandbyAnnouncementNs));
+    }
     writer_ = participant.publisher()->create_datawriter(participant.topic<T>(), qos, this);
     if (!writer_) {
       throw DdsError(std::string("topic ") + T::kName + ": cannot create a writer with profile '" +
@@ -109,14 +136,20 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   using Msg = typename T::Msg;
   using Handler = std::function<void(const Msg&, int64_t receive_ns)>;
 
-  /// Throws DdsError naming the topic and profile when the reader cannot be created.
-  Reader(Participant& participant, Handler handler) : participant_(participant), handler_(std::move(handler)) {
+  /// With `ownership.exclusive`, the samples of the strongest live writer only (Ownership). Throws
+  /// DdsError naming the topic and profile when the reader cannot be created.
+  Reader(Participant& participant, Handler handler, const Ownership& ownership = {})
+      : participant_(participant), handler_(std::move(handler)) {
     eprosima::fastdds::dds::DataReaderQos qos;
     if (participant.subscriber()->get_datareader_qos_from_profile(T::kReaderProfile, qos) !=
         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       throw DdsError(std::string("topic ") + T::kName + ": no reader profile '" + T::kReaderProfile + "'");
     }
     if (!participant.shares_memory()) qos.data_sharing().off();  // participant.h: shared_memory
+    if (ownership.exclusive) {
+      qos.ownership().kind = eprosima::fastdds::dds::EXCLUSIVE_OWNERSHIP_QOS;
+      qos.deadline().period = eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(kStandbyDeadlineNs));
+    }
     reader_ = participant.subscriber()->create_datareader(participant.topic<T>(), qos, this);
     if (!reader_) {
       throw DdsError(std::string("topic ") + T::kName + ": cannot create a reader with profile '" +

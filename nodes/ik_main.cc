@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   mimic::IkOptions options;
   mn::ParticipantOptions dds;
   dds.name = "mimic-ik";
-  int rt_priority = 0;
+  int rt_priority = 0, ownership_strength = 0;
   double status_period = 2.0;
   mn::Flags flags("mimic-ik", "Estimates the performer's root pose and joint angles from every marker frame "
                               "(warm-started bounded least squares, paper Eq. 9-10) and publishes mimic/body_pose.");
@@ -42,6 +42,11 @@ int main(int argc, char** argv) {
   flags.String("transport", &dds.transport, "DDS transport", {"shm", "udp"});
   flags.Int("domain", &dds.domain, "DDS domain id", 0, 232);
   flags.String("qos", &dds.qos_file, "QoS profiles file (default nodes/qos/mimic_qos.xml)");
+  flags.Int("ownership-strength", &ownership_strength,
+            "0: shared mimic/body_pose; N: exclusive, of strength N, for a hot standby (a second ik of lower "
+            "strength; the limiter runs with --exclusive-poses and follows the strongest live one; poses are then "
+            "numbered by the capture frame)",
+            0, 1000000);
   flags.Int("rt-priority", &rt_priority, "SCHED_FIFO priority of the loop (0: normal scheduling)", 0, 99);
   flags.Double("status-period", &status_period, "seconds between status lines (0: none)", 0, 3600);
   try {
@@ -64,11 +69,15 @@ int main(int argc, char** argv) {
       std::printf("mimic-ik: normal scheduling (%s)\n", rt.c_str());
     }
     mn::Participant participant(dds);
-    mn::Writer<mn::BodyPoseTopic> poses(participant);
+    // a hot standby: the limiter (--exclusive-poses) follows the strongest ik whose liveliness holds
+    mn::Writer<mn::BodyPoseTopic> poses(participant, mn::Ownership{ownership_strength > 0,
+                                                                    static_cast<uint32_t>(ownership_strength)});
     mn::Reader<mn::ModelTopic> model_reader(participant, [&](const msg::PerformerModel& m, int64_t) { models->Put(m); });
     mn::Reader<mn::MarkersTopic> marker_reader(participant, [&](const msg::MarkerFrame& f, int64_t) { frames->Put(f); });
-    std::printf("mimic-ik: model %s, %d markers, %s bounds, %s solver\n", model_path.c_str(), core.num_markers(),
-                bounds.c_str(), solver.c_str());
+    std::printf("mimic-ik: model %s, %d markers, %s bounds, %s solver%s\n", model_path.c_str(), core.num_markers(),
+                bounds.c_str(), solver.c_str(),
+                ownership_strength > 0 ? (", exclusive poses of strength " + std::to_string(ownership_strength)).c_str()
+                                       : "");
     std::fflush(stdout);
 
     auto pose = std::make_unique<msg::BodyPose>();
@@ -91,7 +100,10 @@ int main(int argc, char** argv) {
         if (!have_source) first_source = f->seq();
         have_source = true;
         last_source = f->seq();
-        core.Solve(*f, now, seq++, lost, mn::MonotonicNs, *pose);
+        // a hot standby numbers its poses by the capture frame, as the primary does: the hand-over
+        // is a gap in one stream, not a restart of another
+        core.Solve(*f, now, ownership_strength > 0 ? f->seq() : seq, lost, mn::MonotonicNs, *pose);
+        ++seq;
         poses.Write(*pose);
         status.CountEvent();
         status.AddLatency(pose->stamps().ik_done_ns() - pose->stamps().capture_ns());

@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
               "publishes mimic/joint_command; holds the last command while the upstream is silent and ramps back\n"
               "without a jump when it returns.");
   AddNodeFlags(flags, config.node, name);
+  flags.Bool("exclusive-poses", &config.exclusive_poses,
+             "take mimic/body_pose from the strongest live ik only (exclusive ownership: a hot standby; the iks "
+             "run with --ownership-strength)");
   flags.Double("timeout", &config.limiter.timeout, "upstream silence before holding, s", 0.001, 10.0);
   flags.Double("hold-period", &config.limiter.hold_period, "s between held commands while holding", 0.001, 1.0);
   flags.String("wrists", &wrists, "wrist joints: held at 0, or taken from the pose", {"zero", "pose"});

@@ -10,7 +10,8 @@ LimiterNode::LimiterNode(const KinematicModel& db, const LimiterNodeConfig& conf
       core_(db, config),
       participant_(config.node.dds),
       writer_(participant_),
-      pose_reader_(participant_, [this](const msg::BodyPose& p, int64_t) { poses_.Put(p); }),
+      pose_reader_(participant_, [this](const msg::BodyPose& p, int64_t) { poses_.Put(p); },
+                   Ownership{config.exclusive_poses, 0}),
       plant_reader_(participant_, [this](const msg::PlantState& s, int64_t) {
         if (wants_plant_state_.load(std::memory_order_relaxed)) plant_states_.Put(s);
       }),

@@ -24,6 +24,9 @@ namespace mimic::nodes {
 /// The core's settings and the node's own.
 struct LimiterNodeConfig : LimiterCoreConfig {
   NodeOptions node;  ///< DDS, status, duration
+  /// mimic/body_pose with exclusive ownership: the poses of the strongest live ik only (a hot
+  /// standby, mimic-ik --ownership-strength); the iks must write it so too.
+  bool exclusive_poses = false;
 };
 
 class LimiterNode {

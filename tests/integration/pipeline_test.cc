@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <mutex>
@@ -47,10 +49,12 @@ struct Process {
   int status = -1;
 };
 
-Process Start(const std::string& name, const std::vector<std::string>& args) {
-  Process p{name, -1,
+// Starts mimic-`name` with `args`, its output in a log of its own (`label`: a second process of the
+// same node, e.g. "ik-standby").
+Process Start(const std::string& name, const std::vector<std::string>& args, const std::string& label = "") {
+  Process p{label.empty() ? name : label, -1,
             ::testing::TempDir() + "/pipeline_" + ::testing::UnitTest::GetInstance()->current_test_info()->name() +
-                "_" + name + ".log",
+                "_" + (label.empty() ? name : label) + ".log",
             -1};
   std::vector<std::string> argv_s{kBin + "mimic-" + name};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
@@ -531,6 +535,82 @@ TEST(Pipeline, PlaysAConcatenatedJointFileToThePlant) {
               static_cast<unsigned long long>(frames), file_frames_reached,
               static_cast<unsigned long long>(transition_ticks), rms * 180.0 / M_PI, worst_hold * 180.0 / M_PI,
               worst_end * 180.0 / M_PI, worst_end_joint.c_str());
+}
+
+
+// Issue 14: a hot standby. Two iks solve the same markers and write mimic/body_pose with exclusive
+// ownership, strengths 2 and 1; the limiter follows the stronger. SIGKILL of the primary: the
+// standby's poses reach the plant within 100 ms (the standby lease, kStandbyLeaseNs, plus a frame
+// or two), and no frame is lost beyond that hand-over.
+TEST(Pipeline, HotStandbyIkTakesOverWithin100Ms) {
+  constexpr int kDomainStandby = 124;
+  constexpr double kSeconds = 9.0, kKillAfter = 4.0;  // s of replay; s of reached frames before the kill
+  ParticipantOptions po;
+  po.domain = kDomainStandby;
+  po.name = "pipeline-test-standby";
+  Participant participant(po);
+  std::mutex mutex;
+  std::condition_variable arrived;
+  std::vector<std::pair<int64_t, uint64_t>> reached;  // (capture_ns, source_seq) of each latency record
+  Reader<LatencyTopic> latency(participant, [&](const msg::LatencyRecord& r, int64_t) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (r.stamps().capture_ns() > 0) reached.emplace_back(r.stamps().capture_ns(), r.source_seq());
+    }
+    arrived.notify_all();
+  });
+  const std::vector<std::string> ik_args{"--model", kData + "performer.yaml", "--status-period", "0"};
+  auto with = [](std::vector<std::string> a, std::initializer_list<std::string> more) {
+    a.insert(a.end(), more);
+    return a;
+  };
+  std::vector<Process> nodes;
+  nodes.push_back(Start("plant", OnDomain(kDomainStandby, {"--status-period", "0"})));
+  nodes.push_back(Start("limiter", OnDomain(kDomainStandby, {"--exclusive-poses", "--status-period", "0"})));
+  Process primary = Start("ik", OnDomain(kDomainStandby, with(ik_args, {"--ownership-strength", "2"})), "ik-primary");
+  nodes.push_back(Start("ik", OnDomain(kDomainStandby, with(ik_args, {"--ownership-strength", "1"})), "ik-standby"));
+  Process replayer = Start("replayer", OnDomain(kDomainStandby, {"--trial", kData + "dance.c3d", "--model",
+                                                                 kData + "performer.yaml", "--seconds",
+                                                                 std::to_string(kSeconds), "--wait", "20",
+                                                                 "--status-period", "0"}));
+  // the kill, once the plant has applied kKillAfter s of frames
+  int64_t kill_capture_ns = 0;
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    const bool running = arrived.wait_for(lock, std::chrono::seconds(60), [&] {
+      return reached.size() > 2 && reached.back().first - reached.front().first > SecondsToNs(kKillAfter);
+    });
+    ASSERT_TRUE(running) << "the plant applied no " << kKillAfter << " s of frames; limiter log:\n"
+                         << Read(nodes[1].log);
+    kill_capture_ns = reached.back().first;
+  }
+  ASSERT_EQ(kill(primary.pid, SIGKILL), 0);
+  ASSERT_TRUE(WaitExit(primary, 5.0));
+  const bool replay_ended = EndRun(replayer, nodes, kSeconds + 40.0, 0.5);
+  ASSERT_TRUE(replay_ended) << Read(replayer.log);
+
+  std::lock_guard<std::mutex> lock(mutex);
+  std::sort(reached.begin(), reached.end());
+  // the standby took over: frames reached the plant until the replay's end
+  ASSERT_FALSE(reached.empty());
+  EXPECT_GT(reached.back().first - kill_capture_ns, SecondsToNs(kSeconds - kKillAfter - 2.0))
+      << "the standby's poses did not reach the plant; standby log:\n" << Read(nodes[2].log);
+  // the hand-over: the longest time between two frames that reached the plant, from 0.5 s before
+  // the kill to 1 s after it
+  int64_t longest = 0, longest_at = 0;
+  for (size_t i = 1; i < reached.size(); ++i) {
+    const int64_t t = reached[i].first;
+    if (t < kill_capture_ns - SecondsToNs(0.5) || reached[i - 1].first > kill_capture_ns + SecondsToNs(1.0)) continue;
+    if (t - reached[i - 1].first > longest) {
+      longest = t - reached[i - 1].first;
+      longest_at = reached[i - 1].first;
+    }
+  }
+  EXPECT_LE(longest, 100'000'000) << "frames stopped reaching the plant for " << longest * 1e-6 << " ms, from "
+                                  << (longest_at - kill_capture_ns) * 1e-6 << " ms after the kill";
+  std::printf("hot standby: the primary ik killed; the longest time between frames that reached the plant around "
+              "the kill %.1f ms (from %.1f ms after the kill); %zu frames reached the plant\n",
+              longest * 1e-6, (longest_at - kill_capture_ns) * 1e-6, reached.size());
 }
 
 }  // namespace
