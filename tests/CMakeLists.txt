@@ -50,6 +50,10 @@ foreach(src ${benches})
   endif()
 endforeach()
 
+# tools/security/make_certs.sh keeps what it made and signs again what changed.
+add_test(NAME make_certs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/make_certs_test.sh)
+set_tests_properties(make_certs PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+
 # The install tree and a project built against it (tests/install): needs the whole build installed.
 if(TARGET mimic_nodes AND TARGET mimic_sim)
   add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})

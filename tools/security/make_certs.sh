@@ -12,7 +12,10 @@
 #
 # Identities default to every line of tools/security/roles.txt; an identity not in roles.txt gets a
 # certificate and permissions that grant nothing (a participant that may join but neither publish
-# nor subscribe). What exists already is kept (the CA is made once); a missing piece is made.
+# nor subscribe). What exists already is kept (the CA is made once); a missing piece is made, and a
+# signed document whose source changed is made again: the governance when governance.xml differs
+# from DIR's copy, an identity's permissions when roles.txt now grants it something else (each
+# says so).
 # A node finds its files by its participant name (mimic-plant, ...) under $MIMIC_SECURITY_DIR or its
 # --secure DIR (nodes/participant.h). DIR holds private keys: keep it out of version control.
 #
@@ -62,6 +65,10 @@ sign() {
   openssl smime -sign -in "$1" -text -out "$2" -signer "$dir/ca.cert.pem" -inkey "$dir/ca.key.pem" \
     || die "cannot sign $1"
 }
+if [ -f "$dir/governance.p7s" ] && ! cmp -s "$here/governance.xml" "$dir/governance.xml"; then
+  echo "make_certs: tools/security/governance.xml changed: signing it again"
+  rm -f "$dir/governance.p7s"
+fi
 if [ ! -f "$dir/governance.p7s" ]; then
   cp "$here/governance.xml" "$dir/governance.xml"
   sign "$dir/governance.xml" "$dir/governance.p7s"
@@ -124,9 +131,18 @@ for id in "${identities[@]}"; do
       || die "cannot make the certificate of $id"
     rm -f "$d/cert.csr" "$d/permissions.p7s"
   fi
+  # the grants as roles.txt has them now, against those signed (the validity dates aside)
+  permissions_xml "$id" "$(role_field "$id" 2)" "$(role_field "$id" 3)" >"$d/permissions.new"
+  if [ -f "$d/permissions.p7s" ] && [ -f "$d/permissions.xml" ] &&
+     ! cmp -s <(grep -v '<not_' "$d/permissions.new") <(grep -v '<not_' "$d/permissions.xml"); then
+    echo "make_certs: the grants of $id changed in roles.txt: signing its permissions again"
+    rm -f "$d/permissions.p7s"
+  fi
   if [ ! -f "$d/permissions.p7s" ]; then
-    permissions_xml "$id" "$(role_field "$id" 2)" "$(role_field "$id" 3)" >"$d/permissions.xml"
+    mv "$d/permissions.new" "$d/permissions.xml"
     sign "$d/permissions.xml" "$d/permissions.p7s"
+  else
+    rm -f "$d/permissions.new"
   fi
 done
 echo "make_certs: ${#identities[@]} identities in $dir"
