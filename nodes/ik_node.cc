@@ -1,105 +1,119 @@
 #include "nodes/ik_node.h"
 
-#include <cmath>
+#include <cstdio>
+#include <stdexcept>
 
-#include "core/capture/marker_trial.h"
+#include "nodes/clock.h"
+#include "nodes/realtime.h"
+#include "nodes/stop_signal.h"
 
 namespace mimic::nodes {
+namespace msg = mimic_msgs::msg;
+
 namespace {
-
-constexpr int kMaxMarkers = 128;        // MarkerFrame.markers capacity
-constexpr double kMissingBelow = -3.0e28;  // idl MISSING_BELOW: NDI's BAD_FLOAT and anything lower
-
-uint8_t StatusCode(IkStatus s) {
-  switch (s) {
-    case IkStatus::kOk: return 0;             // POSE_OK
-    case IkStatus::kReinitialised: return 1;  // POSE_REINITIALISED
-    case IkStatus::kHeld: return 2;           // POSE_HELD
-    case IkStatus::kFailed: return 3;         // POSE_FAILED
-  }
-  return 3;
-}
-
+// a jump of the marker stream's numbers beyond this is a new stream, not a loss (3 h at 95.8 Hz)
+constexpr uint64_t kMaxFrameGap = 1'000'000;
 }  // namespace
 
-IkNodeCore::IkNodeCore(const PerformerModel& model, const IkOptions& options)
-    : model_(model),
-      estimator_(model_.kinematics, model_.BodyPoints(), options),
-      stream_to_model_(kMaxMarkers, -1),
-      y_(3, static_cast<int>(model_.markers.size())),
-      offsets_(model_.markers.size(), 0.0) {
-  for (int i = 0; i < kMaxMarkers && i < static_cast<int>(model_.markers.size()); ++i) stream_to_model_[i] = i;
+void IkNodeConfig::Validate() const {
+  if (model.empty()) throw std::invalid_argument("--model: a performer model file is required");
+  if (ownership_strength < 0) throw std::invalid_argument("--ownership-strength: must be >= 0");
 }
 
-int IkNodeCore::SetStreamOrder(const mimic_msgs::msg::PerformerModel& stream_model) {
-  std::fill(stream_to_model_.begin(), stream_to_model_.end(), -1);
-  int matched = 0;
-  const int n = std::min<int>(stream_model.num_markers(), kMaxMarkers);
-  for (int i = 0; i < n; ++i) {
-    const int k = model_.MarkerIndex(stream_model.markers()[i].name().c_str());
-    stream_to_model_[i] = k;
-    matched += k >= 0;
-  }
-  return matched;
+IkNode::IkNode(const IkNodeConfig& config)
+    : config_(config),
+      core_(LoadPerformerModel(config.model), config.ik),
+      realtime_error_(EnterRealtime(config.rt_priority)),
+      frames_(std::make_unique<NewestSlot<msg::MarkerFrame>>()),
+      models_(std::make_unique<NewestSlot<msg::PerformerModel>>()),
+      participant_(config.node.dds),
+      clock_responder_(participant_),
+      // a hot standby: the limiter (--exclusive-poses) follows the strongest ik whose liveliness holds
+      poses_(participant_, Ownership{config.ownership_strength > 0, static_cast<uint32_t>(config.ownership_strength)}),
+      model_reader_(participant_, [this](const msg::PerformerModel& m, int64_t) { models_->Put(m); }),
+      marker_reader_(participant_, [this](const msg::MarkerFrame& f, int64_t) { frames_->Put(f); }),
+      pose_(std::make_unique<msg::BodyPose>()),
+      status_(config.node.dds.name, config.node.status_period, "capture->ik done") {}
+
+std::string IkNode::Banner() const {
+  char line[512];
+  std::snprintf(line, sizeof line, "model %s, %d markers, %s bounds, %s solver%s%s%s", config_.model.c_str(),
+                core_.num_markers(), config_.ik.bounds == IkBounds::kDb ? "db" : "human",
+                config_.ik.solver == IkSolver::kCeres ? "ceres" : "tiny",
+                config_.ownership_strength > 0
+                    ? (", exclusive poses of strength " + std::to_string(config_.ownership_strength)).c_str()
+                    : "",
+                realtime_error_.empty() ? "" : ", normal scheduling: ", realtime_error_.c_str());
+  return line;
 }
 
-void IkNodeCore::Load(const mimic_msgs::msg::MarkerFrame& frame) {
-  y_.setConstant(kMissing);
-  std::fill(offsets_.begin(), offsets_.end(), 0.0);
-  const int n = std::min<int>(frame.num_markers(), kMaxMarkers);
-  for (int i = 0; i < n; ++i) {
-    const int k = stream_to_model_[i];
-    if (k < 0) continue;
-    const auto& m = frame.markers()[i];
-    const auto& p = m.p_world();
-    const bool finite = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-    const bool bad = !finite || p[0] < kMissingBelow || p[1] < kMissingBelow || p[2] < kMissingBelow;
-    if (!m.visible()) continue;
-    if (bad) {
-      ++bad_coordinates_;  // said visible but NaN, infinite or NDI's missing value
-      continue;
+void IkNode::Run() {
+  const int64_t start_ns = MonotonicNs();
+  const int64_t stop_ns = config_.node.duration > 0 ? start_ns + SecondsToNs(config_.node.duration) : INT64_MAX;
+  while (!StopRequested() && MonotonicNs() < stop_ns) {
+    frames_->WaitUntil(std::min(MonotonicNs() + 100'000'000, stop_ns));
+    if (const msg::PerformerModel* m = models_->TakeNewest()) {
+      const int matched = core_.SetStreamOrder(*m);
+      std::printf("%s: marker order from mimic/model (%u markers, %d in the model)\n", config_.node.dds.name.c_str(),
+                  m->num_markers(), matched);
+      std::fflush(stdout);
     }
-    y_.col(k) = Eigen::Vector3d(p[0], p[1], p[2]);
-    offsets_[k] = 1e-9 * static_cast<double>(m.strobe_offset_ns());
+    if (const msg::MarkerFrame* f = frames_->TakeNewest()) SolveFrame(*f);
+    const IkStats& s = core_.stats();
+    char extra[256];
+    std::snprintf(extra, sizeof(extra),
+                  "dropped %llu | residual rms %.2f mm | iterations %d | reinit %lld held %lld failed %lld | "
+                  "flips %lld (%lld at reinit) | bad %llu",
+                  static_cast<unsigned long long>(frames_seen_.dropped()), core_.last().rms_residual * 1e3,
+                  core_.last().iterations, static_cast<long long>(s.reinitialised), static_cast<long long>(s.held),
+                  static_cast<long long>(s.failed), static_cast<long long>(s.flips),
+                  static_cast<long long>(s.flips_reinitialised),
+                  static_cast<unsigned long long>(core_.bad_coordinates()));
+    status_.MaybePrint(MonotonicNs(), extra);
   }
 }
 
-IkFrameInfo IkNodeCore::Info(const mimic_msgs::msg::MarkerFrame& frame) const {
-  IkFrameInfo info;
-  info.frame = static_cast<int64_t>(frame.seq());
-  info.time = 1e-9 * static_cast<double>(frame.stamps().capture_ns());
-  info.capture_ns = frame.stamps().capture_ns();
-  info.publish_ns = frame.stamps().publish_ns();
-  return info;
+void IkNode::SolveFrame(const msg::MarkerFrame& frame) {
+  const int64_t ik_start_ns = MonotonicNs();
+  // frames skipped between this one and the last solved (dropped here or lost on the way)
+  switch (frames_seen_.Observe(frame.seq(), kMaxFrameGap)) {
+    case SeqTracker::Event::kOutOfOrder:
+    case SeqTracker::Event::kDuplicate:
+      ++skipped_out_of_order_;  // older than a frame already solved: its pose would go back in time
+      return;
+    case SeqTracker::Event::kRestart:
+      std::printf("%s: the marker stream restarted (frame %llu)\n", config_.node.dds.name.c_str(),
+                  static_cast<unsigned long long>(frame.seq()));
+      std::fflush(stdout);
+      break;
+    case SeqTracker::Event::kFirst: first_frame_ = frame.seq(); break;
+    default: break;
+  }
+  have_frame_ = true;
+  last_frame_ = frame.seq();
+  // a hot standby numbers its poses by the capture frame, as the primary does: the hand-over is a
+  // gap in one stream, not a restart of another
+  const uint64_t pose_seq = config_.ownership_strength > 0 ? frame.seq() : poses_published_;
+  core_.Solve(frame, ik_start_ns, pose_seq, frames_seen_.dropped(), MonotonicNs, *pose_);
+  ++poses_published_;
+  poses_.Write(*pose_);
+  status_.CountEvent();
+  status_.AddLatency(pose_->stamps().ik_done_ns() - pose_->stamps().capture_ns());
 }
 
-void IkNodeCore::Fill(const mimic_msgs::msg::MarkerFrame& frame, const IkResult& r, int64_t ik_start_ns,
-                      uint64_t pose_seq, uint64_t frames_dropped, mimic_msgs::msg::BodyPose& pose) {
-  last_ = r;
-  bad_coordinates_ += static_cast<uint64_t>(r.markers_absurd);
-  pose.seq(pose_seq);
-  pose.source_seq(frame.seq());
-  pose.stamps() = frame.stamps();
-  pose.stamps().ik_start_ns(ik_start_ns);
-  for (int a = 0; a < 3; ++a) {
-    pose.r_world_body()[a] = r.r_world_B[a];
-    pose.p_world_body()[a] = r.p_world_B[a];
-  }
-  const Eigen::Quaterniond q(RotationFromVector(r.r_world_B));
-  pose.q_world_body() = {q.w(), q.x(), q.y(), q.z()};
-  const int nj = static_cast<int>(r.theta.size());
-  pose.num_joints(static_cast<uint32_t>(nj));
-  for (int j = 0; j < nj; ++j) pose.joint_angles()[j] = r.theta[j];
-  pose.residual_median(r.median_residual);
-  pose.residual_rms(r.rms_residual);
-  pose.residual_max(r.max_residual);
-  pose.markers_used(static_cast<uint32_t>(r.markers_used));
-  pose.iterations(static_cast<uint32_t>(r.iterations));
-  pose.solve_ns(static_cast<int64_t>(r.solve_time * 1e9));
-  pose.status(StatusCode(r.status));
-  pose.frames_dropped(frames_dropped);
-  pose.flipped(r.flipped);
-  pose.flips(static_cast<uint64_t>(estimator_.stats().flips));
+std::string IkNode::Summary() const {
+  const IkStats& s = core_.stats();
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "%s: %llu poses, %llu frames dropped, %llu out of order, %llu restarts, first frame %llu, last frame "
+                "%llu, %lld re-initialised, %lld flips (%lld at a re-initialisation)",
+                config_.node.dds.name.c_str(), static_cast<unsigned long long>(poses_published_),
+                static_cast<unsigned long long>(frames_seen_.dropped()),
+                static_cast<unsigned long long>(skipped_out_of_order_),
+                static_cast<unsigned long long>(frames_seen_.restarts()), static_cast<unsigned long long>(first_frame_),
+                static_cast<unsigned long long>(last_frame_), static_cast<long long>(s.reinitialised),
+                static_cast<long long>(s.flips), static_cast<long long>(s.flips_reinitialised));
+  return line;
 }
 
 }  // namespace mimic::nodes

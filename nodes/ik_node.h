@@ -1,65 +1,71 @@
 #pragma once
-/// The ik node's work without DDS: a mimic/markers frame in, a mimic/body_pose out, through the
-/// per-frame motion estimator (core/ik, paper Section 6).
-///
-/// Marker order: a frame lists markers in the order of the mimic/model message that the replayer
-/// publishes. Until one arrives the frame order is taken to be the model file's; when it arrives,
-/// frame marker i is matched to the model marker of the same name (names the model lacks are
-/// ignored, model markers the stream lacks count as missing).
+/// mimic-ik's application object: every mimic/markers frame through IkNodeCore (nodes/ik_core.h) to
+/// mimic/body_pose. The node only moves samples: the DDS callbacks put frames into a newest-wins
+/// slot, the loop takes the newest and solves it; frames that arrive while it solves are dropped
+/// (newest wins) and counted with the frames lost on the way (SeqTracker). A frame older than one
+/// already solved is skipped (counted out of order); a frame numbered from 0 again, or far below the
+/// last, is a restart of the marker stream (a new replayer).
 
 #include <cstdint>
+#include <memory>
 #include <string>
-#include <vector>
 
-#include "core/ik/motion_estimator.h"
-#include "core/model/performer_model.h"
-#include "idl/body_pose.h"
-#include "idl/marker_frame.h"
-#include "idl/performer_model.h"
+#include "core/timing/seq_tracker.h"
+#include "nodes/clock_responder.h"
+#include "nodes/endpoint.h"
+#include "nodes/ik_core.h"
+#include "nodes/newest_slot.h"
+#include "nodes/node_options.h"
+#include "nodes/participant.h"
+#include "nodes/status.h"
+#include "nodes/topics.h"
 
 namespace mimic::nodes {
 
-class IkNodeCore {
+/// The ik node's configuration; Validate() names the field of a bad value.
+struct IkNodeConfig {
+  NodeOptions node;            ///< DDS, status, duration
+  std::string model;           ///< performer model YAML (mimic-calibrate)
+  IkOptions ik;                ///< the per-frame estimator (bounds, solver, priors)
+  int ownership_strength = 0;  ///< 0: shared mimic/body_pose; N > 0: exclusive of strength N (a hot standby)
+  int rt_priority = 0;         ///< SCHED_FIFO priority of the loop and the DDS threads; 0: normal scheduling
+
+  /// Throws std::invalid_argument naming the field.
+  void Validate() const;
+};
+
+class IkNode {
  public:
-  /// Builds the estimator for `model`'s markers. Throws IkConfigError naming the field.
-  IkNodeCore(const PerformerModel& model, const IkOptions& options);
+  /// Loads the model (throws naming the file), enters the real-time policy (before the participant,
+  /// whose threads inherit it), creates the participant, the body-pose writer and the readers.
+  explicit IkNode(const IkNodeConfig& config);
 
-  /// Takes the marker order of a mimic/model message; returns how many of its markers the model has.
-  int SetStreamOrder(const mimic_msgs::msg::PerformerModel& stream_model);
-
-  /// Solves `frame` and fills `pose` (seq, source_seq, stamps through ik_done_ns, root pose, all
-  /// joint angles, residuals, iterations, solve time, status). `ik_start_ns` is when the frame was
-  /// taken; `now_ns` is read after the solve by the caller through `clock`. Allocates nothing.
-  /// Frames with NaN, infinite or absurd coordinates (or BAD_FLOAT) have those markers dropped and
-  /// counted; frames with too few markers are held (POSE_HELD).
-  template <class Clock>
-  void Solve(const mimic_msgs::msg::MarkerFrame& frame, int64_t ik_start_ns, uint64_t pose_seq,
-             uint64_t frames_dropped, Clock clock, mimic_msgs::msg::BodyPose& pose) {
-    Load(frame);
-    const IkResult& r = estimator_.Estimate(Info(frame), y_, offsets_);
-    Fill(frame, r, ik_start_ns, pose_seq, frames_dropped, pose);
-    pose.stamps().ik_done_ns(clock());
-  }
-
-  const IkStats& stats() const { return estimator_.stats(); }
-  const IkResult& last() const { return last_; }
-  int num_markers() const { return static_cast<int>(y_.cols()); }
-  /// Markers of frames so far with a non-finite, BAD_FLOAT or absurd coordinate.
-  uint64_t bad_coordinates() const { return bad_coordinates_; }
+  /// The start-up line: model, markers, bounds, solver, ownership.
+  std::string Banner() const;
+  /// Solves frames until a stop is requested or the configured duration has passed.
+  void Run();
+  /// The totals: poses, frames dropped, first and last frame, re-initialisations, flips.
+  std::string Summary() const;
 
  private:
-  void Load(const mimic_msgs::msg::MarkerFrame& frame);
-  IkFrameInfo Info(const mimic_msgs::msg::MarkerFrame& frame) const;
-  void Fill(const mimic_msgs::msg::MarkerFrame& frame, const IkResult& r, int64_t ik_start_ns, uint64_t pose_seq,
-            uint64_t frames_dropped, mimic_msgs::msg::BodyPose& pose);
+  void SolveFrame(const mimic_msgs::msg::MarkerFrame& frame);
 
-  PerformerModel model_;
-  MotionEstimator estimator_;
-  std::vector<int> stream_to_model_;   // (128) frame marker index -> model marker index, -1: none
-  Eigen::Matrix3Xd y_;                 // (3 x model markers) this frame's positions, NaN missing
-  std::vector<double> offsets_;        // (model markers) strobe offsets, s
-  IkResult last_;
-  uint64_t bad_coordinates_ = 0;
+  IkNodeConfig config_;
+  IkNodeCore core_;
+  std::string realtime_error_;  // why the real-time policy was not entered ("" when it was or not asked)
+  std::unique_ptr<NewestSlot<mimic_msgs::msg::MarkerFrame>> frames_;
+  std::unique_ptr<NewestSlot<mimic_msgs::msg::PerformerModel>> models_;
+  Participant participant_;
+  ClockResponder clock_responder_;  // the dashboard's clock round trips
+  Writer<BodyPoseTopic> poses_;
+  Reader<ModelTopic> model_reader_;
+  Reader<MarkersTopic> marker_reader_;
+  std::unique_ptr<mimic_msgs::msg::BodyPose> pose_;
+  StatusReporter status_;
+  SeqTracker frames_seen_;          // the marker stream's numbers: drops, reordering, restarts
+  uint64_t poses_published_ = 0;    // this node's own pose numbers (shared mode)
+  uint64_t first_frame_ = 0, last_frame_ = 0, skipped_out_of_order_ = 0;
+  bool have_frame_ = false;
 };
 
 }  // namespace mimic::nodes

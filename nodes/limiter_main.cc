@@ -1,10 +1,11 @@
 // mimic-limiter: body poses in, DB joint commands inside DB's limits out (DESIGN sections 1, 9).
 #include <algorithm>
-#include <cstdio>
+#include <memory>
+#include <optional>
 
 #include "core/kinematics/kinematic_model.h"
 #include "nodes/limiter_node.h"
-#include "nodes/stop_signal.h"
+#include "nodes/node_runner.h"
 
 int main(int argc, char** argv) {
   using namespace mimic;
@@ -49,21 +50,9 @@ int main(int argc, char** argv) {
   config.limiter.eyes = eyes == "pose" ? NonMocapRule::kFromPose : NonMocapRule::kZero;
   config.limiter.nominal_period = std::min(config.limiter.nominal_period, config.limiter.timeout);
 
-  InstallStopHandler();
-  try {
-    const KinematicModel db = KinematicModel::Db();
-    LimiterNode node(db, config);
-    std::printf("%s: domain %d, transport %s, timeout %.3f s, wrists %s, eyes %s, transitions %s, preview %.3f s, "
-                "horizon %.3f s, collision guard %s\n",
-                name.c_str(), config.node.dds.domain, config.node.dds.transport.c_str(), config.limiter.timeout,
-                wrists.c_str(), eyes.c_str(), config.transitions ? "on" : "off", config.limiter.preview,
-                config.limiter.horizon, config.collision_guard ? "on" : "off");
-    std::fflush(stdout);
-    node.Run();
-    std::printf("%s\n", node.Summary().c_str());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
-    return 1;
-  }
-  return 0;
+  std::optional<KinematicModel> db;  // outlives the node, which refers to it
+  return RunNode(name, [&] {
+    db.emplace(KinematicModel::Db());
+    return std::make_unique<LimiterNode>(*db, config);
+  });
 }

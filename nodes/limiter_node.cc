@@ -18,6 +18,20 @@ LimiterNode::LimiterNode(const KinematicModel& db, const LimiterNodeConfig& conf
       }),
       status_(config.node.dds.name, config.node.status_period, "capture->limited") {}
 
+std::string LimiterNode::Banner() const {
+  const LimiterNodeConfig& c = config_;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "domain %d, transport %s, timeout %.3f s, wrists %s, eyes %s, transitions %s, preview %.3f s, "
+                "horizon %.3f s, collision guard %s%s",
+                c.node.dds.domain, c.node.dds.transport.c_str(), c.limiter.timeout,
+                c.limiter.wrists == NonMocapRule::kFromPose ? "pose" : "zero",
+                c.limiter.eyes == NonMocapRule::kFromPose ? "pose" : "zero", c.transitions ? "on" : "off",
+                c.limiter.preview, c.limiter.horizon, c.collision_guard ? "on" : "off",
+                c.exclusive_poses ? ", poses of the strongest ik (exclusive)" : "");
+  return line;
+}
+
 void LimiterNode::Run() {
   const int64_t start_ns = MonotonicNs();
   const int64_t stop_ns = config_.node.duration > 0 ? start_ns + SecondsToNs(config_.node.duration) : INT64_MAX;

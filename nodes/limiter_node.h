@@ -36,6 +36,8 @@ class LimiterNode {
   /// naming what is wrong.
   LimiterNode(const KinematicModel& db, const LimiterNodeConfig& config);
 
+  /// The start-up line: domain, transport and the limiter's settings.
+  std::string Banner() const;
   /// Runs until a stop is requested (signal, RequestStop) or the configured duration has passed.
   void Run();
   /// One line with the totals and the saturations per joint, for the end of the run.

@@ -1,11 +1,13 @@
 // mimic-plant: DB in MuJoCo 2.2 under a 420 Hz PD law, driven by mimic/joint_command (DESIGN
 // sections 1, 4, 7, 8).
 #include <cstdio>
+#include <memory>
+#include <optional>
 
 #include "core/kinematics/kinematic_model.h"
 #include "nodes/plant_node.h"
 #include "nodes/realtime.h"
-#include "nodes/stop_signal.h"
+#include "nodes/node_runner.h"
 
 int main(int argc, char** argv) {
   using namespace mimic;
@@ -51,31 +53,20 @@ int main(int argc, char** argv) {
   config.plant.playout.lag = lag_ms * 1e-3;
   config.plant.playout.blend = blend_ms * 1e-3;
 
-  InstallStopHandler();
-  try {
-    const KinematicModel db = KinematicModel::Db();
-    const CpuLatencyRequest cpu_latency(cpu_latency_us);
-    if (!cpu_latency.error().empty()) {
-      std::fprintf(stderr, "%s: no CPU wake-up latency request (%s)\n", name.c_str(), cpu_latency.error().c_str());
+  std::optional<KinematicModel> db;             // outlive the node, which refers to the model
+  std::optional<CpuLatencyRequest> cpu_latency;  // held while the node runs
+  return RunNode(name, [&] {
+    db.emplace(KinematicModel::Db());
+    cpu_latency.emplace(cpu_latency_us);
+    if (!cpu_latency->error().empty()) {
+      std::fprintf(stderr, "%s: no CPU wake-up latency request (%s)\n", name.c_str(), cpu_latency->error().c_str());
+    } else if (cpu_latency->active()) {
+      std::printf("%s: CPU wake-up latency %d us requested\n", name.c_str(), cpu_latency_us);
     }
     // before the participant: its receive threads inherit the policy
     if (const std::string rt = EnterRealtime(dds_rt_priority); !rt.empty()) {
       std::fprintf(stderr, "%s: the DDS threads run at normal priority (%s)\n", name.c_str(), rt.c_str());
     }
-    PlantNode node(db, config);
-    std::printf("%s: domain %d, transport %s%s, PD 420 Hz, %d substeps, self-collisions %s, state every %d ticks, "
-                "CPU wake-up latency %s\n",
-                name.c_str(), config.node.dds.domain, config.node.dds.transport.c_str(),
-                config.node.dds.transport != "shm" ? "" : config.node.dds.shared_memory ? " (shared memory)" : " (loopback UDP)",
-                config.plant.pd.substeps,
-                config.plant.pd.self_collisions ? "on" : "off", config.state_every,
-                cpu_latency.active() ? (std::to_string(cpu_latency_us) + " us requested").c_str() : "not requested");
-    std::fflush(stdout);
-    node.Run();
-    std::printf("%s\n", node.Summary().c_str());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
-    return 1;
-  }
-  return 0;
+    return std::make_unique<PlantNode>(*db, config);
+  });
 }

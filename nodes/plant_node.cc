@@ -49,6 +49,16 @@ PlantNode::~PlantNode() {
   if (publisher_.joinable()) publisher_.join();
 }
 
+std::string PlantNode::Banner() const {
+  const PlantNodeConfig& c = config_;
+  char line[512];
+  std::snprintf(line, sizeof line, "domain %d, transport %s%s, PD 420 Hz, %d substeps, self-collisions %s, state every %d ticks",
+                c.node.dds.domain, c.node.dds.transport.c_str(),
+                c.node.dds.transport != "shm" ? "" : c.node.dds.shared_memory ? " (shared memory)" : " (loopback UDP)",
+                c.plant.pd.substeps, c.plant.pd.self_collisions ? "on" : "off", c.state_every);
+  return line;
+}
+
 void PlantNode::Run() {
   publishing_ = true;
   publisher_ = std::thread([this] { Publish(); });

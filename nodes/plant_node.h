@@ -54,6 +54,8 @@ class PlantNode {
   PlantNode(const KinematicModel& db, const PlantNodeConfig& config);
   ~PlantNode();
 
+  /// The start-up line: domain, transport, the PD loop's settings.
+  std::string Banner() const;
   /// Runs the PD loop until a stop is requested or the configured duration has passed.
   void Run();
   /// One line with the totals of the run.

@@ -148,7 +148,8 @@ Drops CountedDrops(uint64_t published, const std::string& ik_log, const std::str
   if (!ik_log.empty()) {
     const std::string ik = LastLine(ik_log, "mimic-ik: ");
     const uint64_t last = After(ik, "last frame");
-    d.certain += After(ik, "first frame") + Count(ik, "frames dropped") + (published > last ? published - 1 - last : 0);
+    d.certain += After(ik, "first frame") + Count(ik, "frames dropped") + Count(ik, "out of order") +
+                 (published > last ? published - 1 - last : 0);
     poses = Count(ik, "poses,");
     d.detail += ik + "\n";
   }

@@ -1,5 +1,5 @@
 // The ik node's work without DDS: replayer frames in, body poses out, against the synthetic truth.
-#include "nodes/ik_node.h"
+#include "nodes/ik_core.h"
 
 #include <gtest/gtest.h>
 
