@@ -102,16 +102,16 @@ const char* LimiterCore::state() const {
 }
 
 bool LimiterCore::HandlePose(const msg::BodyPose& pose, int64_t now_ns, msg::JointCommand& out) {
-  // poses lost on the way or overwritten before this step; a seq that goes back: a new upstream
+  // poses lost on the way or overwritten before this step (SeqTracker: gaps); a pose numbered
+  // before one already taken is stale (out of order); numbers from 0 again, or far below: a new upstream
   bool restarted = false;
-  if (have_pose_seq_ && pose.seq() > last_pose_seq_ + 1) gaps_ += pose.seq() - last_pose_seq_ - 1;
-  if (have_pose_seq_ && pose.seq() <= last_pose_seq_) {
-    ++restarts_;
-    restarted = true;
+  switch (poses_seen_.Observe(pose.seq(), kMaxPoseGap)) {
+    case SeqTracker::Event::kFirst: first_pose_seq_ = pose.seq(); break;
+    case SeqTracker::Event::kRestart: restarted = true; break;
+    case SeqTracker::Event::kOutOfOrder:
+    case SeqTracker::Event::kDuplicate: ++out_of_order_; return false;
+    default: break;
   }
-  if (!have_pose_seq_) first_pose_seq_ = pose.seq();
-  have_pose_seq_ = true;
-  last_pose_seq_ = pose.seq();
   if (pose.num_joints() != static_cast<uint32_t>(db_.num_joints()) || pose.status() == msg::POSE_FAILED) {
     ++rejected_;
     return false;
@@ -395,7 +395,7 @@ void LimiterCore::FillPosture(const double* q, const double* qd, uint8_t status,
   c.saturated(0);
   c.saturations(limiter_.total_saturations());
   c.source_seq(last_source_seq_);
-  c.pose_seq(last_pose_seq_);
+  c.pose_seq(poses_seen_.highest());
   c.stamps(msg::StageStamps());
   c.status(status);
   if (status == msg::COMMAND_HOLDING) ++held_;
@@ -403,8 +403,8 @@ void LimiterCore::FillPosture(const double* q, const double* qd, uint8_t status,
 
 std::string LimiterCore::Summary(const std::string& name) const {
   std::string s = name + ": " + std::to_string(commands_) + " commands (" + std::to_string(held_) + " held), " +
-                  std::to_string(gaps_) + " poses dropped, first pose " + std::to_string(first_pose_seq_) + ", last pose " +
-                  std::to_string(last_pose_seq_) + ", " +
+                  std::to_string(poses_seen_.dropped()) + " poses dropped, first pose " + std::to_string(first_pose_seq_) +
+                  ", last pose " + std::to_string(poses_seen_.highest()) + ", " +
                   std::to_string(rejected_) + " rejected, " +
                   std::to_string(out_of_order_) + " out of order, " + std::to_string(limiter_.total_saturations()) +
                   " saturations";

@@ -69,6 +69,7 @@
 #include "core/kinematics/forward_kinematics.h"
 #include "core/kinematics/kinematic_model.h"
 #include "core/limits/joint_limiter.h"
+#include "core/timing/seq_tracker.h"
 #include "idl/body_pose.h"
 #include "idl/joint_command.h"
 #include "idl/plant_state.h"
@@ -136,12 +137,13 @@ class LimiterCore {
   uint64_t held_commands() const { return held_; }
   /// Poses skipped: malformed, POSE_FAILED, non-finite.
   uint64_t rejected() const { return rejected_; }
-  /// Poses whose capture stamp was not after the previous one's.
+  /// Poses numbered before one already taken (BodyPose.seq), or whose capture stamp was not after
+  /// the previous one's.
   uint64_t out_of_order() const { return out_of_order_; }
   /// Poses missing from BodyPose.seq (lost on the way, or overwritten before a step took them).
-  uint64_t dropped() const { return gaps_; }
-  /// Times BodyPose.seq went back (a restarted upstream).
-  uint64_t restarts() const { return restarts_; }
+  uint64_t dropped() const { return poses_seen_.dropped(); }
+  /// Times BodyPose.seq began again (a restarted upstream: from 0, or far below or above the last).
+  uint64_t restarts() const { return poses_seen_.restarts(); }
   /// Transitions started (planned and played), plans that failed, commands they made, and poses
   /// dropped while one played.
   uint64_t transitions() const { return transitions_; }
@@ -195,12 +197,14 @@ class LimiterCore {
   // poses behind the limiter's buffered targets, by the order taken (preview: the commanded one)
   std::vector<PoseInfo> infos_;
   uint64_t taken_ = 0;
-  uint64_t last_pose_seq_ = 0, last_source_seq_ = 0, last_command_pose_seq_ = 0;
+  // a jump of the pose numbers beyond this is a new upstream, not a loss (3 h at 95.8 Hz)
+  static constexpr uint64_t kMaxPoseGap = 1'000'000;
+  SeqTracker poses_seen_;        ///< BodyPose.seq: gaps, reordering, restarts
+  uint64_t last_source_seq_ = 0, last_command_pose_seq_ = 0;
   uint64_t first_pose_seq_ = 0;  ///< the first pose's seq (the poses before it never arrived)
-  bool have_pose_seq_ = false;
   int64_t last_sample_ns_ = 0;
   bool have_sample_ = false;
-  uint64_t commands_ = 0, held_ = 0, rejected_ = 0, out_of_order_ = 0, gaps_ = 0, restarts_ = 0;
+  uint64_t commands_ = 0, held_ = 0, rejected_ = 0, out_of_order_ = 0;
   // self-collision guard
   std::unique_ptr<CollisionChecker> checker_;
   std::vector<uint32_t> body_chain_;      // (MuJoCo bodies) joints between the root and the body

@@ -208,12 +208,18 @@ TEST_F(LimiterCoreTest, SkipsFailedMalformedAndOutOfOrderPosesAndCountsGaps) {
   const msg::BodyPose after_gap = Pose(10, q, t);
   ASSERT_TRUE(core.Step(t, &after_gap, c));
   EXPECT_EQ(core.dropped(), 3u);
+  // seq 9 after 10 (reordered on the way, its stamp later): stale by its number, not tracked, and
+  // no longer counted lost
+  const msg::BodyPose late = Pose(9, q, t + 1);
+  EXPECT_FALSE(core.Step(t + 1, &late, c));
+  EXPECT_EQ(core.out_of_order(), 3u);
+  EXPECT_EQ(core.dropped(), 2u);
   // the upstream restarts (seq 0 again): no drop, a restart
   t += kPeriodNs;
   const msg::BodyPose restarted = Pose(0, q, t);
   ASSERT_TRUE(core.Step(t, &restarted, c));
   EXPECT_EQ(core.restarts(), 1u);
-  EXPECT_EQ(core.dropped(), 3u);
+  EXPECT_EQ(core.dropped(), 2u);
   EXPECT_EQ(core.rejected(), 4u);
 }
 
