@@ -278,6 +278,12 @@ MarkerTrial ReadTrcText(std::string_view text, std::string source, const TrcOpti
   // data rows: the first line whose first cell is a number starts them (line 5 names columns)
   const Eigen::Matrix3d R = options.y_up_to_z_up ? YUpToZUpRotation() : Eigen::Matrix3d::Identity();
   const std::size_t cells_per_row = 2 + 3 * static_cast<std::size_t>(num_markers);
+  // what the rows decode to is bounded by what the file holds: a marker costs at least 3 bytes of
+  // text (three separators when missing) and 24 bytes decoded, so a real file decodes to less than
+  // 8 times its size (the budget allows twice that); rows far shorter than the labels (a header naming many markers over rows of
+  // a cell or two) could otherwise take gigabytes from a small file
+  const std::size_t bytes_per_row = sizeof(double) * cells_per_row;
+  const std::size_t decoded_budget = (std::size_t{64} << 20) + 16 * text.size();
   std::vector<long long> frame_numbers;
   int short_rows = 0;
   int long_rows = 0;
@@ -296,6 +302,12 @@ MarkerTrial ReadTrcText(std::string_view text, std::string source, const TrcOpti
       continue;  // the X1 Y1 Z1 line, or a line that is not a data row
     }
     data_started = true;
+    if ((frame_numbers.size() + 1) * bytes_per_row > decoded_budget) {
+      throw fail("line " + std::to_string(li + 1),
+                 "the data rows would decode to more than " + std::to_string(decoded_budget >> 20) + " MB for " +
+                     std::to_string(text.size()) + " bytes of text: line 4 names " + std::to_string(num_markers) +
+                     " markers but the rows hold far fewer (this row has " + std::to_string(cells.size()) + " cells)");
+    }
     frame_numbers.push_back(static_cast<long long>(
         std::clamp(*frame_number, -1e15, 1e15)));
 

@@ -181,6 +181,23 @@ TEST(TrcReader, NotATrcFile) {
   EXPECT_NE(ErrorOf(With("Frame#\tTime", "Time\tFrame#")).find("line 4"), std::string::npos);
 }
 
+TEST(TrcReader, ManyLabelsOverShortRowsAreRefusedNotDecodedIntoGigabytes) {
+  // 20,000 labels and 200,000 rows of one cell: 0.6 MB of text that would decode to 96 GB
+  std::string text = "PathFileType\t4\t(X/Y/Z)\tbig.trc\nDataRate\tUnits\n60\tmm\nFrame#\tTime";
+  for (int m = 0; m < 20000; ++m) text += "\tM" + std::to_string(m) + "\t\t";
+  text += "\n";
+  for (int r = 1; r <= 200'000; ++r) text += "7\n";
+  const std::string error = ErrorOf(text);
+  EXPECT_NE(error.find("test.trc: line "), std::string::npos) << error;
+  EXPECT_NE(error.find("20000 markers but the rows hold far fewer"), std::string::npos) << error;
+  // the same labels over a few rows are read (the missing markers as missing)
+  std::string few = text.substr(0, text.find("7\n"));
+  for (int r = 1; r <= 3; ++r) few += std::to_string(r) + "\t0.0\t1\t2\t3\n";
+  const MarkerTrial t = Read(few);
+  EXPECT_EQ(t.num_frames(), 3);
+  EXPECT_EQ(t.num_markers(), 20000);
+}
+
 TEST(TrcReader, ReadTrcFromAFile) {
   const std::string path = testing::TempPath("walk.trc");
   std::ofstream(path) << kTrc;
