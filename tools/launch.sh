@@ -36,6 +36,12 @@
 #   --dashboard         show the live dashboard (mimic-dashboard) instead of the nodes' status lines
 #   --no-respawn        a node that dies is not started again: the run ends (status 1)
 #   --max-restarts N    restarts of one node within 60 s before the launcher gives up (default 5)
+#   --standby           a hot standby for the ik: a second mimic-ik (role ik-standby, log
+#                       ik-standby.log) solves every frame too; both write mimic/body_pose with
+#                       exclusive ownership (strengths 2 and 1) and the limiter follows the stronger
+#                       live one, so killing the ik hands over within about 30 ms (its deadline).
+#                       Subscribers of body_pose with shared ownership (the dashboard, mimic-record)
+#                       do not match exclusive writers and see no poses in this mode
 #   --secure [DIR]      DDS Security (authentication, access control, encryption): every node (and
 #                       the dashboard) loads its certificate and permissions from DIR, made there by
 #                       tools/security/make_certs.sh if absent (default <build dir>/security); a set
@@ -49,8 +55,10 @@ set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${MIMIC_BUILD_DIR:-$root/build}"
 model="" trial="" joints="" seconds="" loop=0 transport="shm" domain=0 run_dir="" quiet=0 dashboard=0
-noise=0.2 occlusion=0.02 respawn=1 max_restarts=5 peers="" secure=0 secure_dir=""
-declare -A extra=([ik]="" [limiter]="" [plant]="" [replayer]="")
+noise=0.2 occlusion=0.02 respawn=1 max_restarts=5 peers="" secure=0 secure_dir="" standby=0
+declare -A extra=([ik]="" [limiter]="" [plant]="" [replayer]="" [ik-standby]="")
+# the executable of each role (the standby is a second mimic-ik)
+declare -A exe=([plant]=plant [limiter]=limiter [ik]=ik [replayer]=replayer [ik-standby]=ik)
 roles=()
 
 # the comment block at the top of this file
@@ -79,6 +87,7 @@ while [ $# -gt 0 ]; do
     --dashboard) dashboard=1; shift ;;
     --no-respawn) respawn=0; shift ;;
     --max-restarts) max_restarts="${2:?--max-restarts needs a number}"; shift 2 ;;
+    --standby) standby=1; shift ;;
     --secure)
       secure=1
       case "${2:-}" in ""|-*|plant|limiter|ik|replayer) shift ;; *) secure_dir="$2"; shift 2 ;; esac ;;
@@ -93,6 +102,13 @@ if [ -n "$joints" ]; then
   [ ${#roles[@]} -gt 0 ] || roles=(plant limiter replayer)
 fi
 [ ${#roles[@]} -gt 0 ] || roles=(plant limiter ik replayer)
+if [ $standby -eq 1 ]; then
+  [ -z "$joints" ] || die "--standby is a second ik: there is none with --joints"
+  has_ik=0
+  for r in "${roles[@]}"; do [ "$r" != ik ] || has_ik=1; done
+  [ $has_ik -eq 1 ] || die "--standby is a second ik: name the ik role too"
+  roles+=(ik-standby)
+fi
 case "$transport" in shm|udp) ;; *) die "--transport must be shm or udp, got '$transport'" ;; esac
 [[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 232 ] || die "--domain must be 0-232, got '$domain'"
 [[ "$max_restarts" =~ ^[0-9]+$ ]] || die "--max-restarts must be a whole number, got '$max_restarts'"
@@ -102,7 +118,7 @@ synthetic="$build/data/synthetic"
 [ -n "$model" ] || model="$synthetic/performer.yaml"
 [ -n "$trial" ] || trial="$synthetic/dance.c3d"
 for r in "${roles[@]}"; do
-  [ -x "$build/bin/mimic-$r" ] || die "$build/bin/mimic-$r is missing: build first (tools/mimic build)"
+  [ -x "$build/bin/mimic-${exe[$r]}" ] || die "$build/bin/mimic-${exe[$r]} is missing: build first (tools/mimic build)"
 done
 if [ -n "$joints" ]; then inputs=("$joints"); else inputs=("$model" "$trial"); fi
 for f in "${inputs[@]}"; do
@@ -135,6 +151,12 @@ if [ -n "$joints" ]; then
   args[replayer]="--joints $joints --wait 10 --rt-priority 70"
 else
   args[replayer]="--trial $trial --model $model --noise-mm $noise --occlusion $occlusion --wait 10 --rt-priority 70"
+fi
+if [ $standby -eq 1 ]; then
+  args[ik-standby]="${args[ik]} --ownership-strength 1"
+  args[ik]+=" --ownership-strength 2"
+  args[limiter]+=" --exclusive-poses"
+  extra[ik-standby]="${extra[ik]}"
 fi
 [ $loop -eq 1 ] && args[replayer]+=" --loop"
 [ -n "$seconds" ] && args[replayer]+=" --seconds $seconds"
@@ -241,20 +263,20 @@ trap 'on_signal 0' TERM
 
 # subscribers first, the replayer last (it waits for its subscriber)
 order=()
-for r in plant limiter ik replayer; do
+for r in plant limiter ik ik-standby replayer; do
   for want in "${roles[@]}"; do [ "$want" = "$r" ] && order+=("$r"); done
 done
 if [ -n "$joints" ]; then what="joints $joints"; else what="model $model | trial $trial"; fi
 echo "launch: $(printf '%s ' "${order[@]}")| $what | $transport domain $domain${MIMIC_SECURITY_DIR:+ | DDS Security $MIMIC_SECURITY_DIR} | logs $run_dir"
 # the limiter has no real-time option of its own: run it under SCHED_FIFO where that is allowed
-declare -A prefix=([plant]="" [limiter]="" [ik]="" [replayer]="")
+declare -A prefix=([plant]="" [limiter]="" [ik]="" [replayer]="" [ik-standby]="")
 if [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null 2>&1; then prefix[limiter]="chrt -f 60"; fi
 
 # start_node ROLE: (re)starts one node, its output appended to its log; "ROLE PID" goes to the pids file
 start_node() {
   local r=$1
   # shellcheck disable=SC2086
-  ${prefix[$r]} "$build/bin/mimic-$r" ${args[$r]} ${extra[$r]} "${common[@]}" >>"$run_dir/$r.log" 2>&1 &
+  ${prefix[$r]} "$build/bin/mimic-${exe[$r]}" ${args[$r]} ${extra[$r]} "${common[@]}" >>"$run_dir/$r.log" 2>&1 &
   pid[$r]=$!
   unset "reaped[$r]"
   echo "$r ${pid[$r]}" >>"$run_dir/pids"

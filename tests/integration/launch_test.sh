@@ -6,7 +6,10 @@
 #      only, exit 0, and the plant's command count covers the file;
 #   3. Ctrl-C (SIGINT to the launcher) stops every node it started, cleanly (status 0);
 #   4. bad arguments exit 2 naming the problem: --joints with the ik role, a missing file, an
-#      unknown role.
+#      unknown role, --standby without the ik;
+#   5. --standby: two iks of strengths 2 and 1; while the primary is frozen (SIGSTOP: alive to the
+#      launcher, silent on DDS) the limiter goes on at the frame rate on the standby's poses, and
+#      the primary takes over again when it resumes; the run ends with status 0.
 #
 #   launch_test.sh BUILD_DIR DOMAIN
 set -uo pipefail
@@ -21,7 +24,9 @@ export MIMIC_BUILD_DIR="$build"
 fail() { echo "FAIL: $*"; exit 1; }
 cleanup() {
   # nothing the launcher started may outlive the test
-  [ -f "$work/sigint/pids" ] && while read -r _ p; do kill -KILL "$p" 2>/dev/null; done <"$work/sigint/pids"
+  for f in "$work"/*/pids; do
+    [ -f "$f" ] && while read -r _ p; do kill -CONT "$p" 2>/dev/null; kill -KILL "$p" 2>/dev/null; done <"$f"
+  done
   rm -rf "$work"
 }
 trap cleanup EXIT
@@ -89,5 +94,45 @@ expect_refusal() {  # expect_refusal TEXT ARGS...: exit 2 and TEXT in the messag
 expect_refusal "--joints: the ik has nothing to solve" --joints "$work/show.csv" ik
 expect_refusal "$work/none.csv: no such file" --joints "$work/none.csv"
 expect_refusal "unknown argument 'planner'" planner
+expect_refusal "--standby is a second ik: name the ik role too" --standby plant limiter replayer
 echo "ok: bad arguments refused with their names"
+
+# 5. a hot standby for the ik
+now_ms() { local t=${EPOCHREALTIME/./}; echo $((t / 1000)); }
+wait_for() {  # wait_for SECONDS CMD...: polls CMD every 50 ms until it succeeds or SECONDS pass
+  local end=$(($(now_ms) + $1 * 1000)); shift
+  while ! "$@"; do [ "$(now_ms)" -lt $end ] || return 1; sleep 0.05; done
+}
+status_lines() {  # status_lines LOG NODE: the status lines of NODE in the standby run's LOG.log so far
+  local n
+  n=$(grep -c "^mimic-$2: [0-9.]* Hz" "$work/standby/$1.log" 2>/dev/null)
+  echo "${n:-0}"
+}
+more_status_lines() { [ "$(status_lines "$1" "$2")" -ge "$3" ]; }
+mkdir -p "$work/standby"
+"$launch" --standby --loop --seconds 60 --domain "$domain" --run-dir "$work/standby" --quiet \
+  --limiter-args "${sp[*]}" --ik-args "${sp[*]}" >"$work/standby.out" 2>&1 &
+launcher=$!
+wait_for 60 more_status_lines ik-standby ik 2 || { cat "$work/standby.out"; fail "the standby ik never solved"; }
+grep -q "exclusive poses of strength 2" "$work/standby/ik.log" || fail "the primary ik is not exclusive of strength 2"
+grep -q "exclusive poses of strength 1" "$work/standby/ik-standby.log" || fail "the standby is not of strength 1"
+primary=$(awk '$1 == "ik" { p = $2 } END { print p }' "$work/standby/pids")
+kill -STOP "$primary"
+frozen_at=$(status_lines limiter limiter)
+# the limiter's status lines while the primary is frozen: poses at the frame rate, from the standby
+wait_for 30 more_status_lines limiter limiter $((frozen_at + 4)) || fail "the limiter printed no status while the primary was frozen"
+kill -CONT "$primary"
+rates=$(grep "^mimic-limiter: [0-9.]* Hz" "$work/standby/limiter.log" | sed -n "$((frozen_at + 2)),$((frozen_at + 4))p" |
+  sed 's/^mimic-limiter: \([0-9.]*\) Hz.*/\1/')
+for r in $rates; do
+  awk -v r="$r" 'BEGIN { exit !(r > 50) }' ||
+    { grep "^mimic-limiter:" "$work/standby/limiter.log" | tail -8; fail "the limiter ran at $r Hz on the standby (expected the frame rate, 95.8 Hz)"; }
+done
+kill -TERM "$launcher"  # (a background job of a script ignores SIGINT)
+timeout 30 tail --pid="$launcher" -f /dev/null || fail "the launcher did not stop within 30 s of SIGTERM"
+wait "$launcher"
+rc=$?
+[ $rc -eq 0 ] || { cat "$work/standby.out"; fail "launch --standby exited $rc"; }
+grep -q "restarted" "$work/standby.out" && { cat "$work/standby.out"; fail "a node was restarted (none died)"; }
+echo "ok: --standby: the limiter went on at $(echo $rates) Hz on the standby's poses while the primary was frozen"
 echo "PASS"
