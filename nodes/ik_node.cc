@@ -37,12 +37,14 @@ IkNode::IkNode(const IkNodeConfig& config)
 
 std::string IkNode::Banner() const {
   char line[512];
-  std::snprintf(line, sizeof line, "model %s, %d markers, %s bounds, %s solver%s%s%s", config_.model.c_str(),
+  std::snprintf(line, sizeof line, "model %s, %d markers, %s bounds, %s solver%s, domain %d, transport %s%s%s",
+                config_.model.c_str(),
                 core_.num_markers(), config_.ik.bounds == IkBounds::kDb ? "db" : "human",
                 config_.ik.solver == IkSolver::kCeres ? "ceres" : "tiny",
                 config_.ownership_strength > 0
                     ? (", exclusive poses of strength " + std::to_string(config_.ownership_strength)).c_str()
                     : "",
+                config_.node.dds.domain, config_.node.dds.transport.c_str(),
                 realtime_error_.empty() ? "" : ", normal scheduling: ", realtime_error_.c_str());
   return line;
 }

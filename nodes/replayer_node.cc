@@ -58,6 +58,7 @@ std::string ReplayerNode::Banner() const {
                   playback_->clip().duration(), config_.joints.lead_in);
   }
   std::string s = line;
+  s += ", domain " + std::to_string(config_.node.dds.domain) + ", transport " + config_.node.dds.transport;
   if (!realtime_error_.empty()) s += ", normal scheduling (" + realtime_error_ + ")";
   return s;
 }
