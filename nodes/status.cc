@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/timing/percentile.h"
+
 namespace mimic::nodes {
 
 LatencyWindow::LatencyWindow(size_t capacity) : values_(capacity), scratch_(capacity) {}
@@ -17,14 +19,8 @@ void LatencyWindow::Reset() { count_ = 0; }
 
 int64_t LatencyWindow::Percentile(double p) {
   const size_t n = std::min(count_, values_.size());
-  if (n == 0) return 0;
   std::copy(values_.begin(), values_.begin() + static_cast<std::ptrdiff_t>(n), scratch_.begin());
-  // nearest rank: the smallest value with at least p % of the values at or below it
-  const double rank = std::ceil(std::clamp(p, 0.0, 100.0) / 100.0 * static_cast<double>(n));
-  const size_t k = rank < 1.0 ? 0 : static_cast<size_t>(rank) - 1;
-  std::nth_element(scratch_.begin(), scratch_.begin() + static_cast<std::ptrdiff_t>(k),
-                   scratch_.begin() + static_cast<std::ptrdiff_t>(n));
-  return scratch_[k];
+  return PercentileInPlace(scratch_.begin(), scratch_.begin() + static_cast<std::ptrdiff_t>(n), p, int64_t{0});
 }
 
 StatusReporter::StatusReporter(std::string node, double period_s, std::string latency_label)

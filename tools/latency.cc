@@ -6,6 +6,7 @@
 #include <mutex>
 #include <vector>
 
+#include "core/timing/percentile.h"
 #include "nodes/clock.h"
 #include "nodes/endpoint.h"
 #include "nodes/flags.h"
@@ -19,10 +20,7 @@ namespace msg = mimic_msgs::msg;
 namespace {
 
 double Percentile(std::vector<int64_t>& v, double p) {
-  if (v.empty()) return 0.0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * (v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return static_cast<double>(v[k]);
+  return static_cast<double>(mimic::PercentileInPlace(v.begin(), v.end(), p, int64_t{0}));
 }
 
 void Row(const char* name, std::vector<int64_t> v) {

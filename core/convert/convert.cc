@@ -7,15 +7,12 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "core/timing/percentile.h"
+
 namespace mimic {
 namespace {
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * (v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[k];
-}
+double Percentile(std::vector<double> v, double p) { return PercentileInPlace(v.begin(), v.end(), p, 0.0); }
 
 const char* StatusName(IkStatus s) {
   switch (s) {
