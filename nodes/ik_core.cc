@@ -8,7 +8,6 @@ namespace mimic::nodes {
 namespace {
 
 constexpr int kMaxMarkers = 128;        // MarkerFrame.markers capacity
-constexpr double kMissingBelow = -3.0e28;  // idl MISSING_BELOW: NDI's BAD_FLOAT and anything lower
 
 uint8_t StatusCode(IkStatus s) {
   switch (s) {
@@ -53,7 +52,8 @@ void IkNodeCore::Load(const mimic_msgs::msg::MarkerFrame& frame) {
     const auto& m = frame.markers()[i];
     const auto& p = m.p_world();
     const bool finite = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-    const bool bad = !finite || p[0] < kMissingBelow || p[1] < kMissingBelow || p[2] < kMissingBelow;
+    const bool bad = !finite || p[0] < mimic_msgs::msg::MISSING_BELOW || p[1] < mimic_msgs::msg::MISSING_BELOW ||
+                      p[2] < mimic_msgs::msg::MISSING_BELOW;
     if (!m.visible()) continue;
     if (bad) {
       ++bad_coordinates_;  // said visible but NaN, infinite or NDI's missing value

@@ -11,7 +11,6 @@ namespace mimic::nodes {
 namespace {
 
 constexpr int kMaxMarkers = 128;  // MarkerFrame.markers capacity (idl/stamps.idl MAX_MARKERS)
-constexpr double kBadFloat = -3.697314e28;  // idl BAD_FLOAT
 
 void Require(bool ok, const std::string& field, const std::string& problem) {
   if (!ok) throw std::invalid_argument("--" + field + ": " + problem);
@@ -113,7 +112,7 @@ bool ReplayerCore::Fill(int64_t k, int64_t start_ns, mimic_msgs::msg::MarkerFram
   for (int i = 0; i < n; ++i) {
     const auto p = frame_.positions.col(i);
     const bool seen = p.allFinite();
-    for (int a = 0; a < 3; ++a) markers[i].p_world()[a] = seen ? p[a] : kBadFloat;
+    for (int a = 0; a < 3; ++a) markers[i].p_world()[a] = seen ? p[a] : mimic_msgs::msg::BAD_FLOAT;
     markers[i].visible(seen);
     markers[i].strobe_offset_ns(strobe_offset_ns_[i]);
   }

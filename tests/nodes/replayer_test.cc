@@ -7,11 +7,21 @@
 
 #include "core/capture/c3d_writer.h"
 #include "core/synthetic/synthetic_performer.h"
+#include "core/timing/optotrak_timing.h"
 
 namespace mimic::nodes {
 namespace {
 
+// the wire's missing value (idl/stamps.idl), the one DDS subscribers of other vendors compare with
 constexpr double kBadFloat = -3.697314e28;
+
+TEST(NdiMissingValue, TheWireConstantsAreCoresNdiValues) {
+  // core/timing/optotrak_timing.h defines NDI's values for the readers; idl/stamps.idl for the wire
+  EXPECT_EQ(mimic_msgs::msg::BAD_FLOAT, kBadFloat);
+  EXPECT_EQ(static_cast<float>(mimic_msgs::msg::BAD_FLOAT), kNdiBadFloat);
+  EXPECT_EQ(static_cast<float>(mimic_msgs::msg::MISSING_BELOW), kNdiMissingBelow);
+  EXPECT_TRUE(IsNdiMissing(static_cast<float>(mimic_msgs::msg::BAD_FLOAT)));
+}
 
 class ReplayerTest : public ::testing::Test {
  protected:
