@@ -142,6 +142,10 @@ class LimiterCore {
   uint64_t out_of_order() const { return out_of_order_; }
   /// Poses missing from BodyPose.seq (lost on the way, or overwritten before a step took them).
   uint64_t dropped() const { return poses_seen_.dropped(); }
+  /// The first pose's seq (the poses before it never arrived) and the highest since the last
+  /// restart; 0 before any.
+  uint64_t first_pose_seq() const { return first_pose_seq_; }
+  uint64_t last_pose_seq() const { return poses_seen_.highest(); }
   /// Times BodyPose.seq began again (a restarted upstream: from 0, or far below or above the last).
   uint64_t restarts() const { return poses_seen_.restarts(); }
   /// Transitions started (planned and played), plans that failed, commands they made, and poses
