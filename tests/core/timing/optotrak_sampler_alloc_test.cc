@@ -1,26 +1,13 @@
 // The per-frame path of the OPTOTRAK emulation allocates nothing (STYLE habit 4): this executable
-// replaces the global operator new to count allocations while Sample runs.
+// counts allocations at the malloc level while Sample runs (tests/allocation_counter.h: operator new
+// and malloc, which Eigen uses, alike).
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <cstdint>
 
 #include <gtest/gtest.h>
 
 #include "core/timing/optotrak_sampler.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/allocation_counter.h"
 
 namespace mimic {
 namespace {
@@ -40,6 +27,7 @@ MarkerTrial Trial(int num_markers, int num_frames) {
 }
 
 TEST(OptotrakSamplerAllocations, SampleAllocatesNothing) {
+  if (!alloc_counter::kCountingAllocations) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   const MarkerTrial trial = Trial(46, 600);
   OptotrakSamplerConfig config;
   config.noise_sigma = 0.001;
@@ -49,8 +37,7 @@ TEST(OptotrakSamplerAllocations, SampleAllocatesNothing) {
   OptotrakFrame frame = sampler.MakeFrame();
   sampler.Sample(0, frame);  // warm up
 
-  g_allocations = 0;
-  g_counting = true;
+  alloc_counter::StartCounting();
   int visible = 0;
   // sequential frames, past the end (looping), and a jump back (occlusion streams replay)
   for (std::int64_t k = 1; k < 3 * sampler.num_frames(); ++k) {
@@ -58,17 +45,10 @@ TEST(OptotrakSamplerAllocations, SampleAllocatesNothing) {
     visible += frame.num_visible;
   }
   sampler.Sample(5, frame);
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  const alloc_counter::Count c = alloc_counter::StopCounting();
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.mallocs, 0);
   EXPECT_GT(visible, 0);
-
-  // the counter does count: a vector allocation is seen
-  g_allocations = 0;
-  g_counting = true;
-  std::vector<int>* v = new std::vector<int>(10);
-  g_counting = false;
-  delete v;
-  EXPECT_GE(g_allocations.load(), 2);
 }
 
 }  // namespace

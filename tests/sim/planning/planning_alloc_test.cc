@@ -1,29 +1,15 @@
 // The paths that run per tick or per checked state allocate nothing (STYLE habit 4): sampling a
 // JointTrajectory (a 420 Hz loop following a transition) and CollisionChecker::IsFree (every state
-// the planner checks). This executable replaces the global operator new to count allocations.
+// the planner checks). Counted at the malloc level (tests/allocation_counter.h): operator new and
+// malloc (Eigen's, MuJoCo's) alike.
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 
 #include <gtest/gtest.h>
 
 #include "sim/planning/transition_planner.h"
+#include "tests/allocation_counter.h"
 #include "tests/sim/planning/dense_check.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace mimic {
 namespace {
@@ -31,6 +17,7 @@ namespace {
 constexpr double kTick = 1.0 / 420.0;  // s
 
 TEST(PlanningAllocations, SamplingATrajectoryAtTheTickAllocatesNothing) {
+  if (!alloc_counter::kCountingAllocations) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   const KinematicModel db = KinematicModel::Db();
   PlannerOptions o;
   o.seed = 3;
@@ -47,33 +34,34 @@ TEST(PlanningAllocations, SamplingATrajectoryAtTheTickAllocatesNothing) {
   Eigen::VectorXd q(t.num_joints()), qd(t.num_joints()), qdd(t.num_joints());
   double sum = 0.0;
 
-  g_allocations = 0;
-  g_counting = true;
+  alloc_counter::StartCounting();
   for (double time = -kTick; time <= t.duration() + 2 * kTick; time += kTick) {
     t.Sample(time, q, qd, qdd);
     t.Sample(time, q);
     sum += q.sum() + qd.sum() + qdd.sum();
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  const alloc_counter::Count c = alloc_counter::StopCounting();
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.mallocs, 0);
   EXPECT_TRUE(std::isfinite(sum));
 }
 
 TEST(PlanningAllocations, CollisionCheckAllocatesNothing) {
+  if (!alloc_counter::kCountingAllocations) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
   const KinematicModel db = KinematicModel::Db();
   CollisionChecker checker(db);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(db.num_joints());
   int free = 0;
 
-  g_allocations = 0;
-  g_counting = true;
+  alloc_counter::StartCounting();
   for (int k = 0; k < 200; ++k) {
     q[db.JointIndex("r_elbow")] = 0.01 * k;  // from free to the forearm in the belly and back
     q[db.JointIndex("r_shoulder_rot")] = -0.005 * k;
     free += checker.IsFree(q.data(), 0.01);
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  const alloc_counter::Count c = alloc_counter::StopCounting();
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.mallocs, 0);
   EXPECT_GT(free, 0);
   EXPECT_LT(free, 200);
 }
