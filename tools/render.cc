@@ -1001,14 +1001,6 @@ double ChildrenCpuSeconds() {
   return u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec + 1e-6 * u.ru_stime.tv_usec;
 }
 
-/// The times of a render: its steps and the CPU time, from the first frame.
-struct Timing {
-  StepTimes steps;
-  double cpu_start = CpuSeconds();
-  double children_cpu_start = ChildrenCpuSeconds();
-  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
-};
-
 /// CPU seconds of this process's live threads by name (/proc/self/task: the main thread
 /// "mimic-render", the rasteriser's "llvmpipe-N", the "frame-writer").
 std::map<std::string, double> ThreadCpuSeconds() {
@@ -1036,6 +1028,16 @@ std::map<std::string, double> ThreadCpuSeconds() {
   return cpu;
 }
 
+/// The times of a render: its steps, the CPU time of the process, of its threads and of ffmpeg, from the
+/// first frame (the setup, with the GL context and its shaders, left out).
+struct Timing {
+  StepTimes steps;
+  double cpu_start = CpuSeconds();
+  double children_cpu_start = ChildrenCpuSeconds();
+  std::map<std::string, double> threads_start = ThreadCpuSeconds();
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+};
+
 void PrintSummary(const std::string& out, int frames, int width, int height, double fps, const std::string& gl,
                   const std::string& preset, const Timing& t) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t.start).count();
@@ -1049,13 +1051,15 @@ void PrintSummary(const std::string& out, int frames, int width, int height, dou
               render > 0 ? frames / render : 0.0, ms * render, ms * s.scene, ms * s.draw, ms * s.raster, ms * s.read,
               total > 0 ? frames / total : 0.0);
   std::string threads;
-  for (const auto& [name, seconds] : ThreadCpuSeconds()) {
+  for (const auto& [name, total_seconds] : ThreadCpuSeconds()) {
+    const auto before = t.threads_start.find(name);
+    const double seconds = total_seconds - (before == t.threads_start.end() ? 0.0 : before->second);
     if (ms * seconds < 0.005) continue;  // idle helpers (Mesa's disk cache)
     char part[96];
     std::snprintf(part, sizeof(part), "%s%s %.2f", threads.empty() ? "" : ", ", name.c_str(), ms * seconds);
     threads += part;
   }
-  std::printf("  CPU per frame: %.2f ms rendering (by thread, from the start: %s), %.2f ms encoding (ffmpeg, x264 %s); "
+  std::printf("  CPU per frame: %.2f ms rendering (by thread: %s), %.2f ms encoding (ffmpeg, x264 %s); "
               "%.2f ms per frame waiting for the encoder; GL: %s\n",
               ms * cpu, threads.c_str(), ms * encoder_cpu, preset.c_str(), ms * s.wait, gl.c_str());
 }

@@ -4,10 +4,14 @@
 # BUILD/bench/render, made again when the trial or mimic-convert is newer), then renders SECONDS of
 # it (default 20) at 60 fps: the overlay layout as it is by default (GL chosen by --backend auto),
 # through each backend (EGL, OSMesa), with shadows, with 4x multisampling, and side by side.
-# For each it prints mimic-render's figures: the render rate (the scene, GL's draw calls, the
-# rasterisation and the pixel read-back, per frame), the overall rate with the H.264 encoding by
-# ffmpeg beside it, the CPU time per frame of the render and of ffmpeg, and the load average before
-# the run (the rates are wall-clock: on a loaded host the CPU times say more).
+# For each it prints mimic-render's figures:
+#   render:  the render rate alone (the issue's target): the frames over the wall time of the scene,
+#            GL's draw calls, the rasterisation and the pixel read-back, with each step per frame;
+#   overall: end to end, the frames over the whole loop's wall time, ffmpeg's H.264 encoding included;
+#   CPU per frame, from the first frame: the render process and its threads (mimic-render's main
+#            thread, llvmpipe's rasteriser threads, the frame writer), and ffmpeg;
+# and the load average before the run. The rates are wall-clock: on a loaded host the render gets a
+# share of the CPUs only, and the CPU times say more.
 #
 #   tests/bench/render.sh [SECONDS]          (tools/mimic bench render [SECONDS])
 set -uo pipefail
@@ -35,6 +39,7 @@ last="$(awk -v s="$seconds" -v r="$rate" 'BEGIN { printf "%d", s * r }')"
 work="$(mktemp -d /tmp/mimic-render-bench.XXXXXX)"
 trap 'rm -rf "$work"' EXIT
 echo "render: $seconds s of the dance (frames 1-$last) rendered at 60 fps, 640x480 ($(printf %.1f "$rate") Hz trial); $(nproc) CPUs, load $(cut -d' ' -f1 /proc/loadavg)"
+echo "render: 'render' is the render rate alone (scene, draw, raster, read-back; wall-clock), 'overall' end to end with the encoding"
 status=0
 run() {
   local name="$1"
