@@ -87,6 +87,10 @@ difference is the robot's tracking error and delay.
   --shadows          the key light casts shadows (a second pass: slower)
   --samples N        multisampling, N samples per pixel (default 0: none; 4 smooths the edges
                      at about twice the render time)
+  --raster-threads N Mesa's software rasteriser (llvmpipe) threads, LP_NUM_THREADS (default: its
+                     value in the environment, else 0: the render thread rasterises itself, which
+                     on a loaded host renders faster than handing each frame to threads); a GPU
+                     ignores it
   --backend B        the offscreen GL: auto (default: EGL when MuJoCo renders in its context, a
                      GPU's or Mesa's software device, tried in a child process; else OSMesa),
                      egl or osmesa (Mesa's off-screen library, libosmesa6)
@@ -169,7 +173,7 @@ class GlContext {
 };
 
 /// Mesa's off-screen library (libOSMesa, gallium llvmpipe: software, LP_NUM_THREADS rasteriser
-/// threads, one per CPU by default), rendering into memory.
+/// threads, as --raster-threads sets it), rendering into memory.
 class OsMesaGl : public GlContext {
  public:
   OsMesaGl(int width, int height) : buffer_(static_cast<size_t>(width) * height * 4) {
@@ -734,9 +738,14 @@ class DbRenderer {
     const GLubyte* version = get_string(GL_VERSION);
     gl_name_ = g_gl_backend + (gl_->where().empty() ? "" : " (" + gl_->where() + ")") + ", " + (renderer ? reinterpret_cast<const char*>(renderer) : "?") + ", OpenGL " +
                (version ? reinterpret_cast<const char*>(version) : "?");
+    if (renderer && std::strstr(reinterpret_cast<const char*>(renderer), "llvmpipe")) {
+      const char* threads = std::getenv("LP_NUM_THREADS");
+      gl_name_ += std::string(", LP_NUM_THREADS ") + (threads ? threads : "unset");
+    }
     std::fprintf(stderr, "GL: %s%s\n", gl_name_.c_str(), g_gl_tried.empty() ? "" : (" (" + g_gl_tried + ")").c_str());
     gl_pixel_store_(GL_PACK_ALIGNMENT, 1);
     viewport_ = {0, 0, width, height};
+    CaptureGlyphs();
 
     // the floor: a checkerboard under DB's feet at zero configuration
     SetJointAngles(data_.get(), Eigen::VectorXd::Zero(db.num_joints()));
@@ -902,8 +911,6 @@ class DbRenderer {
   void Render(const char* top_left, const char* bottom_left, unsigned char* bgra, StepTimes& t) {
     Stopwatch w;
     mjr_render(viewport_, &scene_, &context_);
-    if (*top_left) mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport_, top_left, nullptr, &context_);
-    if (*bottom_left) mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, viewport_, bottom_left, nullptr, &context_);
     t.draw += w.Lap();
     // the rasteriser's threads finish the frame
     gl_finish_();
@@ -919,12 +926,110 @@ class DbRenderer {
     gl_read_pixels_(0, 0, width_, height_, GL_BGRA, GL_UNSIGNED_BYTE, bgra);
     if (context_.offSamples) mjr_setBuffer(mjFB_OFFSCREEN, &context_);
     t.read += w.Lap();
+    // the text, as mjr_overlay draws it, into the frame in memory: through GL, Mesa's glBitmap path
+    // made the draw calls wait for the rasteriser and a second rasterisation pass (1.5 ms per frame)
+    if (*top_left) Overlay(mjGRID_TOPLEFT, top_left, bgra);
+    if (*bottom_left) Overlay(mjGRID_BOTTOMLEFT, bottom_left, bgra);
+    t.scene += w.Lap();
   }
 
   /// The backend, GL_RENDERER and GL_VERSION.
   const std::string& gl_name() const { return gl_name_; }
 
  private:
+  static constexpr int kFirstGlyph = 32, kLastGlyph = 126;  // MuJoCo's printable characters
+
+  /// MuJoCo's normal font as pixel masks: each character drawn once by mjr_text, white on black,
+  /// in a grid in the offscreen buffer, and read back (glyphs_[c]: charHeight rows from the bottom,
+  /// charWidth[c] columns).
+  void CaptureGlyphs() {
+    const int cell_w = 2 + *std::max_element(context_.charWidth + kFirstGlyph, context_.charWidth + kLastGlyph + 1);
+    const int cell_h = 2 + context_.charHeight;
+    const int per_row = std::max(1, width_ / cell_w);
+    if (cell_h * ((kLastGlyph - kFirstGlyph) / per_row + 1) > height_) {
+      throw RenderError("MuJoCo's font does not fit the frame to capture its glyphs");
+    }
+    auto viewport = reinterpret_cast<void (*)(GLint, GLint, GLsizei, GLsizei)>(gl_->Proc("glViewport"));
+    auto clear_color = reinterpret_cast<void (*)(GLfloat, GLfloat, GLfloat, GLfloat)>(gl_->Proc("glClearColor"));
+    auto clear = reinterpret_cast<void (*)(GLbitfield)>(gl_->Proc("glClear"));
+    if (!viewport || !clear_color || !clear) throw RenderError("no offscreen GL: " + g_gl_backend + " lacks glViewport or glClear");
+    viewport(0, 0, width_, height_);
+    clear_color(0, 0, 0, 1);
+    clear(GL_COLOR_BUFFER_BIT);
+    auto cell = [&](int c) { return std::pair<int, int>{((c - kFirstGlyph) % per_row) * cell_w + 1, ((c - kFirstGlyph) / per_row) * cell_h + 1}; };
+    for (int c = kFirstGlyph; c <= kLastGlyph; ++c) {
+      const char text[2] = {static_cast<char>(c), 0};
+      const auto [x, y] = cell(c);
+      // at the pixel's centre: glBitmap draws from the raster position rounded down
+      mjr_text(mjFONT_NORMAL, text, &context_, (x + 0.5f) / width_, (y + 0.5f) / height_, 1, 1, 1);
+    }
+    std::vector<unsigned char> bgra(static_cast<size_t>(4) * width_ * height_);
+    gl_read_pixels_(0, 0, width_, height_, GL_BGRA, GL_UNSIGNED_BYTE, bgra.data());
+    for (int c = kFirstGlyph; c <= kLastGlyph; ++c) {
+      const auto [x, y] = cell(c);
+      std::vector<bool>& mask = glyphs_[c];
+      mask.assign(static_cast<size_t>(context_.charWidth[c]) * context_.charHeight, false);
+      for (int r = 0; r < context_.charHeight; ++r) {
+        for (int k = 0; k < context_.charWidth[c]; ++k) {
+          mask[static_cast<size_t>(r) * context_.charWidth[c] + k] = bgra[4 * (static_cast<size_t>(y + r) * width_ + x + k) + 1] > 127;
+        }
+      }
+    }
+  }
+
+  /// mjr_overlay's one-column text box (MuJoCo 2.2's layout: 5-pixel padding, the box black at
+  /// half opacity, white text) into `bgra` (the frame, the bottom row first): top left or bottom
+  /// left.
+  void Overlay(int gridpos, const char* text, unsigned char* bgra) const {
+    constexpr int kPad = 5;
+    const int line_h = context_.charHeight;
+    std::vector<std::string> lines(1);
+    for (const char* p = text; *p && p - text < mjMAXOVERLAY; ++p) {
+      if (*p == '\n') lines.emplace_back();
+      else lines.back() += *p;
+    }
+    if (lines.size() > 1 && lines.back().empty()) lines.pop_back();
+    int nc = 0;
+    for (const std::string& l : lines) {
+      int w = 0;
+      for (unsigned char c : l) w += c < 127 ? context_.charWidth[c] : 0;
+      nc = std::max(nc, w);
+    }
+    const int nr = line_h + static_cast<int>(lines.size() - 1) * (kPad + line_h);
+    const int box_w = kPad + nc + 8, box_h = kPad + nr;
+    const int x0 = viewport_.left + kPad;
+    const int y0 = gridpos == mjGRID_TOPLEFT ? viewport_.bottom + viewport_.height - 1 - kPad - box_h : viewport_.bottom + kPad;
+    // the box: black blended at alpha 0.5 (an 8-bit alpha of 128: the frame times 127/255)
+    for (int y = std::max(0, y0); y < std::min(height_, y0 + box_h); ++y) {
+      unsigned char* row = bgra + 4 * static_cast<size_t>(y) * width_;
+      for (int x = std::max(0, x0); x < std::min(width_, x0 + box_w); ++x) {
+        for (int a = 0; a < 3; ++a) row[4 * x + a] = static_cast<unsigned char>((row[4 * x + a] * 127 + 127) / 255);
+      }
+    }
+    // the lines: from the raster position (3, H - nr) of the box's projection glOrtho(0, W-1, 0, H-1)
+    for (size_t i = 0; i < lines.size(); ++i) {
+      const int line_nr = line_h + static_cast<int>(i) * (kPad + line_h);
+      int gx = x0 + static_cast<int>(std::floor(3.0 * box_w / (box_w - 1)));
+      const int gy = y0 + static_cast<int>(std::floor(static_cast<double>(box_h - line_nr) * box_h / (box_h - 1)));
+      for (unsigned char c : lines[i]) {
+        if (c < kFirstGlyph || c > kLastGlyph) continue;
+        const std::vector<bool>& mask = glyphs_[c];
+        const int cw = context_.charWidth[c];
+        for (int r = 0; r < line_h; ++r) {
+          const int y = gy + r;
+          if (y < 0 || y >= height_) continue;
+          for (int k = 0; k < cw; ++k) {
+            const int x = gx + k;
+            if (x < 0 || x >= width_ || !mask[static_cast<size_t>(r) * cw + k]) continue;
+            std::fill(bgra + 4 * (static_cast<size_t>(y) * width_ + x), bgra + 4 * (static_cast<size_t>(y) * width_ + x) + 3, 255);
+          }
+        }
+        gx += cw;
+      }
+    }
+  }
+
+  std::vector<bool> glyphs_[kLastGlyph + 1];
   mimic::MjModelPtr model_;
   mimic::MjDataPtr data_, second_;
   std::vector<int> qpos_address_;
@@ -954,6 +1059,7 @@ struct Options {
   int first = -1, last = -1;  // trial frames, file numbering; -1: not given
   int width = 640, height = 480;
   int samples = 0;  // multisampling
+  int raster_threads = -1;  // llvmpipe's LP_NUM_THREADS; -1: the environment's, else 0
   double fps = 0.0;  // 0: the default
   double duration = 0.0;  // s of a recording; 0: all
   double residual_scale = 0.030;
@@ -1369,6 +1475,10 @@ int main(int argc, char** argv) {
                                       "slow, slower, veryslow, got '" + o.preset + "'");
         }
       }
+      else if (a == "--raster-threads") {
+        o.raster_threads = static_cast<int>(number(0));
+        if (o.raster_threads > 64) throw std::invalid_argument("--raster-threads: at most 64");
+      }
       else if (a == "--samples") {
         o.samples = static_cast<int>(number(0));
         if (o.samples > 16) throw std::invalid_argument("--samples: at most 16");
@@ -1397,6 +1507,9 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);  // a dead ffmpeg is an error from write(), not a signal
   mju_user_error = OnMujocoError;
+  // llvmpipe reads LP_NUM_THREADS when the GL library makes its first context (the probe's too)
+  if (o.raster_threads >= 0) ::setenv("LP_NUM_THREADS", std::to_string(o.raster_threads).c_str(), 1);
+  else ::setenv("LP_NUM_THREADS", "0", 0);
   try {
     return o.recording.empty() ? RenderTrial(o) : RenderRecording(o);
   } catch (const std::exception& e) {

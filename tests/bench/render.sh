@@ -3,7 +3,8 @@
 # dance. Converts the dance once (mimic-convert, kept in $MIMIC_BENCH_CACHE, default
 # BUILD/bench/render, made again when the trial or mimic-convert is newer), then renders SECONDS of
 # it (default 20) at 60 fps: the overlay layout as it is by default (GL chosen by --backend auto),
-# through each backend (EGL, OSMesa), with shadows, with 4x multisampling, and side by side.
+# through each backend (EGL, OSMesa), with two llvmpipe rasteriser threads, with shadows, with 4x
+# multisampling, and side by side.
 # For each it prints mimic-render's figures:
 #   render:  the render rate alone (the issue's target): the frames over the wall time of the scene,
 #            GL's draw calls, the rasterisation and the pixel read-back, with each step per frame;
@@ -48,8 +49,8 @@ run() {
   load="$(cut -d' ' -f1 /proc/loadavg)"
   if out="$("$bin/mimic-render" --model "$data/performer.yaml" --trial "$data/dance.c3d:1-$last" --joints "$joints" \
       --out "$work/$name.mp4" --fps 60 --width 640 --height 480 "$@" 2>&1)"; then
-    printf '  %-22s load %s; %s\n' "$name" "$load" "$(grep -E '^  render:' <<< "$out" | sed 's/^  //')"
-    printf '  %-22s %s\n' "" "$(grep -E '^  CPU per frame:' <<< "$out" | sed 's/^  //')"
+    printf '  %-27s load %s; %s\n' "$name" "$load" "$(grep -E '^  render:' <<< "$out" | sed 's/^  //')"
+    printf '  %-27s %s\n' "" "$(grep -E '^  CPU per frame:' <<< "$out" | sed 's/^  //')"
   else
     echo "  $name: failed"
     sed 's/^/    /' <<< "$out"
@@ -59,6 +60,7 @@ run() {
 run overlay
 run overlay-egl --backend egl
 run overlay-osmesa --backend osmesa
+run overlay-2-raster-threads --raster-threads 2
 run overlay-shadows --shadows
 run overlay-4-samples --samples 4
 run side --layout side
