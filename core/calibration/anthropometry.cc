@@ -56,6 +56,22 @@ std::array<Eigen::Vector3d, 2> HarringtonHipCentres(const PelvisLandmarks& pelvi
   return centres;
 }
 
+double PelvisMidPlaneY(const ZeroConfiguration& zero, const LabelledMarkers& markers) {
+  if (const std::optional<PelvisLandmarks> pelvis = FindPelvisLandmarks(zero, markers)) {
+    const std::array<Eigen::Vector3d, 2> hjc = HarringtonHipCentres(*pelvis);
+    return 0.5 * (hjc[0].y() + hjc[1].y());
+  }
+  double sum = 0.0;
+  int n = 0;
+  for (int i = 0; i < markers.size(); ++i) {
+    if (markers.parts[i] == BodyPart::kPelvis && zero.seen[i]) {
+      sum += zero.p_ref_B[i].y();
+      ++n;
+    }
+  }
+  return n >= 3 ? sum / n : 0.0;
+}
+
 double HarringtonHipWidth(double pelvis_width) { return 2.0 * (0.33 * pelvis_width + 0.0073); }
 
 std::array<double, 2> HipAbductionRange(const MarkerTrial& rom, int first, int last, const ZeroConfiguration& zero,

@@ -50,6 +50,15 @@ std::optional<PelvisLandmarks> FindPelvisLandmarks(const ZeroConfiguration& zero
 /// cross product.
 std::array<Eigen::Vector3d, 2> HarringtonHipCentres(const PelvisLandmarks& pelvis);
 
+/// The pelvis's mid-sagittal plane at the reference pose, as y = this (B, m): where the ROM's
+/// mirrored hips (AxisEstimationOptions::symmetric) are mirrored. B's x-z plane lies midway
+/// between the shoulder markers (Eq. 4-6), and a performer need not stand with the pelvis centred
+/// under them (a trunk shifted sideways, weight on one leg, markers placed off-centre), so the
+/// plane is measured on the pelvis: midway between Harrington's hip centres when the pelvis
+/// markers give the landmarks, else the pelvis markers' centroid; 0 (B's x-z plane) without
+/// 3 pelvis markers.
+double PelvisMidPlaneY(const ZeroConfiguration& zero, const LabelledMarkers& markers);
+
 /// Harrington's distance between the hip joint centres for a pelvis width PW (m): 0.66 PW + 14.6 mm.
 double HarringtonHipWidth(double pelvis_width);
 

@@ -15,6 +15,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "core/calibration/anthropometry.h"
 #include "core/ik/body_axis_ik.h"
 #include "core/kinematics/forward_kinematics.h"
 
@@ -70,6 +71,7 @@ struct Side {
   BodyPart parent;
   std::vector<int> joints;          // the chain's mocap joints, in path order
   bool mirrored = false;            // q of joint k = mirror of the shared parameters
+  double mirror_y = 0.0;            // (m) about the plane y = mirror_y of B: the parent's mid-plane
   std::vector<int> markers;         // marker indices on the chain's parts (seen in the zero trial)
   std::vector<int> parent_markers;  // marker indices on the parent part (seen)
 };
@@ -776,7 +778,7 @@ class ChainProblem : public ceres::EvaluationCallback {
     Eigen::Vector3d q = Eigen::Vector3d::Zero();
     q[free[0]] = axis_[2 * k];
     q[free[1]] = axis_[2 * k + 1];
-    if (side.mirrored) q.y() = -q.y();
+    if (side.mirrored) q.y() = 2.0 * side.mirror_y - q.y();
     return q;
   }
 
@@ -859,7 +861,7 @@ class ChainProblem : public ceres::EvaluationCallback {
         Ja.col(1) = J_.block<3, 1>(3 * m, nj + 2 * j + 1);
         Ja += R_world_E * d0_[(i * sides_.size() + o.side) * n_theta_ + k];
         if (side.mirrored) {
-          // the parameters are the first side's coordinates; this side's y coordinate is negated
+          // the parameters are the first side's coordinates; this side's y is 2 mirror_y less theirs
           const auto free = model_.joint(j).free_axes();
           for (int c = 0; c < 2; ++c) {
             if (free[c] == 1) Ja.col(c) = -Ja.col(c);
@@ -942,11 +944,15 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
   }
 
   // the sides of each problem
+  // the mid-plane a mirrored side is mirrored about: the arms' is B's x-z plane, midway between the
+  // shoulder markers (Eq. 4-6); the legs' is the pelvis's own, which need not be centred under them
+  const double pelvis_mid_y = PelvisMidPlaneY(zero, markers);
   auto make_side = [&](Chain c, bool mirrored) {
     Side s;
     s.chain = c;
     s.parent = ChainParent(c);
     s.mirrored = mirrored;
+    s.mirror_y = s.parent == BodyPart::kPelvis ? pelvis_mid_y : 0.0;
     for (int j : model.ChainJoints(c)) {
       if (model.joint(j).mocap) s.joints.push_back(j);
     }

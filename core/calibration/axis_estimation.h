@@ -47,7 +47,10 @@ namespace mimic {
 
 /// Options of the axis estimation, each validated by EstimateAxisLocations.
 struct AxisEstimationOptions {
-  bool symmetric = false;            ///< left and right axis locations mirror each other (one set of unknowns)
+  /// Left and right axis locations mirror each other (one set of unknowns): the arms about B's x-z
+  /// plane (midway between the shoulder markers), the legs about the pelvis's mid-plane as its
+  /// markers give it (PelvisMidPlaneY, anthropometry.h).
+  bool symmetric = false;
   double robust_loss = 0.0;          ///< > 0: Huber loss on each marker residual with this scale (m)
   int max_iterations = 100;          ///< Ceres iterations per chain problem
   int num_threads = 2;               ///< chain problems solved at once

@@ -90,11 +90,14 @@ void SeedHipAxes(KinematicModel& model, const ZeroConfiguration& zero, const Lab
   std::array<Eigen::Vector3d, 2> hjc = HarringtonHipCentres(*pelvis);
   const std::array<double, 2> range = HipAbductionRange(rom, first, last, zero, markers, hjc);
   if (axes.symmetric) {
-    // mirrored axes share their parameters about B's x-z plane: centre the pair on it
+    // mirrored legs share their parameters about the pelvis's mid-plane (PelvisMidPlaneY, the
+    // plane the axis estimation mirrors them about), not B's x-z plane, which lies midway between
+    // the shoulder markers: a pair centred on B would pull both hips sideways by the pelvis's offset
+    const double mid = PelvisMidPlaneY(zero, markers);
     const Eigen::Vector3d mean = 0.5 * (hjc[0] + hjc[1]);
     const double half = 0.5 * (hjc[0].y() - hjc[1].y());
-    hjc[0] = {mean.x(), half, mean.z()};
-    hjc[1] = {mean.x(), -half, mean.z()};
+    hjc[0] = {mean.x(), mid + half, mean.z()};
+    hjc[1] = {mean.x(), mid - half, mean.z()};
   }
   note.hip_abduction_range_deg = range;
   char line[320];
@@ -194,6 +197,13 @@ PerformerModel Calibrate(const KinematicModel& db, const MarkerTrial& zero_trial
   ScaleDbAxesToPerformer(model.kinematics, zero, markers);
   AxisEstimationOptions axes = o.axes;
   SeedHipAxes(model.kinematics, zero, rom_markers, rom_trial, first, last, o, axes, note);
+  if (axes.symmetric) {
+    const double mid = PelvisMidPlaneY(zero, rom_markers);
+    char line[200];
+    std::snprintf(line, sizeof(line), "symmetric: arms mirrored about B's x-z plane, legs about the pelvis's mid-plane, "
+                  "%.1f mm to the %s of it", std::abs(mid) * 1e3, mid >= 0.0 ? "left" : "right");
+    Log(o, line);
+  }
   if (!axes.progress) axes.progress = o.log;
   const AxisEstimationResult r = EstimateAxisLocations(model.kinematics, zero, rom_markers, theta_ref, rom_trial, first, last, axes);
   for (const std::string& w : r.warnings) Log(o, "warning: " + w);

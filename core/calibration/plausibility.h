@@ -27,8 +27,8 @@ struct PlausibilityOptions {
   /// (m) the noise is taken as at least this (when there is one): optical systems resolve markers to a few tenths of a
   /// millimetre, and a noise-free (synthetic) trial must not make every chain "far above" it. >= 0.
   double noise_floor = 0.0002;
-  /// Left and right segments (and the two hips' and shoulders' distances from B's x-z plane) may
-  /// differ by this fraction of their mean. > 0.
+  /// Left and right segments (and the two hips' distances from the pelvis's midline, the two
+  /// shoulders' from B's x-z plane) may differ by this fraction of their mean. > 0.
   double side_difference = 0.10;
   /// Segment lengths may differ from Winter's fraction of the stature by this fraction. > 0.
   double segment_tolerance = 0.25;

@@ -232,6 +232,7 @@ PerformerShape RandomPerformerShape(const KinematicModel& db, uint64_t seed, con
     }
     shape.marker_position[m.name] = p;
   }
+  shape.pelvis_offset = Eigen::Vector3d(0.0, v.pelvis_shift, 0.0);
   if (v.symmetric) {
     // the right side mirrors the left in y
     for (const std::string& seg : kSidedSegments) shape.segment["r_" + seg] = shape.segment["l_" + seg];
@@ -265,6 +266,7 @@ PerformerModel MakeSyntheticPerformer(const KinematicModel& db, const PerformerS
     if (db.JointIndex(name) < 0) throw std::invalid_argument("synthetic performer: axis_offset of unknown joint '" + name + "'");
     if (!offset.allFinite()) throw std::invalid_argument("synthetic performer: axis_offset of '" + name + "' is not finite");
   }
+  if (!shape.pelvis_offset.allFinite()) throw std::invalid_argument("synthetic performer: pelvis_offset is not finite");
   const double s = shape.height / kDbHeight;
   // the factor of a segment on a side ("l_", "r_" or ""): the sided entry, else the unsided one
   auto factor = [&](const std::string& seg, const std::string& side) {
@@ -283,6 +285,7 @@ PerformerModel MakeSyntheticPerformer(const KinematicModel& db, const PerformerS
     }
     const Eigen::Vector3d offset = link.X_B_link0.translation() - db.link(link.parent).X_B_link0.translation();
     origin[l] = origin[link.parent] + factor(SegmentOfLink(link.name), SideOfLink(link.name)) * offset;
+    if (link.name == "pelvis") origin[l] += shape.pelvis_offset;  // and so every link beyond it
   }
 
   // markers at zero configuration in DB's B

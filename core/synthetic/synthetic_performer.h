@@ -33,6 +33,10 @@ struct PerformerShape {
   /// (m, B at zero configuration) per marker name: the marker's position from the origin of its
   /// part's link, replacing the set's place scaled with the segment.
   std::map<std::string, Eigen::Vector3d> marker_position;
+  /// (m, B at zero configuration) the pelvis, its markers and the legs moved this far against the
+  /// trunk: a performer whose pelvis is not centred under the shoulder markers (a trunk shifted
+  /// sideways, the weight on one leg), so that B's x-z plane is not the pelvis's mid-plane.
+  Eigen::Vector3d pelvis_offset = Eigen::Vector3d::Zero();
 };
 
 /// Limits of a random performer (RandomPerformerShape).
@@ -47,6 +51,7 @@ struct PerformerVariation {
   double marker_slide = 0.02;    ///< (m)
   double trunk_marker_jitter = 0.01;  ///< (m) torso, pelvis, head and foot markers move up to this
   std::string marker_set = "synthetic";  ///< PerformerShape::marker_set
+  double pelvis_shift = 0.0;     ///< (m) PerformerShape::pelvis_offset along B's y (to the left), not random
 };
 
 /// A random, asymmetric performer for seed `seed` within `variation`: DB's structure (`db` gives
@@ -59,8 +64,8 @@ const std::vector<std::string>& SyntheticMarkerNames();
 
 /// The true performer model: DB's joints at the scaled axis locations, G_x at the marker centroids
 /// (Eq. 7) and B midway between the shoulder markers (Eq. 4-6), all as calibration defines them.
-/// Throws std::invalid_argument for a non-positive height or factor, or an unknown segment, joint or
-/// marker name.
+/// Throws std::invalid_argument for a non-positive height or factor, an unknown segment, joint or
+/// marker name, or an offset that is not finite.
 PerformerModel MakeSyntheticPerformer(const KinematicModel& db, const PerformerShape& shape = {});
 
 /// A trial with its truth: the root pose and all 30 joint angles per frame.

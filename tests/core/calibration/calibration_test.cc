@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/calibration/plausibility.h"
 #include "core/convert/convert.h"
 #include "core/synthetic/synthetic_performer.h"
 
@@ -35,6 +36,9 @@ constexpr double kSymmetricTolerance = 0.1 * kMm;
 constexpr double kSymmetricJointTolerance = 0.02 * kDeg;
 // --symmetric on an asymmetric performer: each axis no farther than this beyond the other side.
 constexpr double kSymmetricBetweenTolerance = 1.0 * kMm;
+// A pelvis off-centre against the shoulder markers (B's origin): 2 cm, as a performer standing with
+// the trunk shifted sideways, or with the acromion markers placed off-centre, may have it.
+constexpr double kPelvisShift = 0.02;
 
 struct Accuracy {
   double axis = 0.0;  // worst axis-location error over the mocap joints (m)
@@ -199,6 +203,44 @@ TEST(Calibration, SymmetricNeverWorseOnASymmetricPerformer) {
       EXPECT_LE(sym.joint_rms, free.joint_rms + kSymmetricJointTolerance) << pose << " seed " << seed;
       EXPECT_TRUE(sym.all_converged) << pose << " seed " << seed;
     }
+  }
+}
+
+// --symmetric on a performer whose sides mirror each other about the pelvis's mid-plane, which is
+// not B's x-z plane (midway between the shoulder markers): the legs are mirrored about the
+// pelvis's plane as its markers give it, so the hips land on the truth, not 2 cm to one side, and
+// the model passes the plausibility checks (each hip's distance from the pelvis's midline).
+TEST(Calibration, SymmetricLegsMirrorAboutThePelvisNotTheShoulders) {
+  for (const char* pose : {"zero", "tpose"}) {
+    SyntheticSessionOptions so = Session(3, 0.2 * kMm);
+    so.variation.symmetric = true;
+    so.variation.pelvis_shift = kPelvisShift;
+    so.reference_pose = pose;
+    const SyntheticSession s = MakeSyntheticSession(KinematicModel::Db(), so);
+    const KinematicModel& t = s.truth.kinematics;
+    ASSERT_NEAR(0.5 * (t.joint(t.JointIndex("l_hip_abd")).q_B.y() + t.joint(t.JointIndex("r_hip_abd")).q_B.y()),
+                kPelvisShift, 1e-9);
+    CalibrationOptions o = Options(so, s);
+    const Accuracy free = Measure(CalibrateSession(s, o), s);
+    o.axes.symmetric = true;
+    const LabelledMarkers lm = LabelsFromModel(s.truth, s.rom.markers, "LSHO", "RSHO");
+    CalibrationNotes notes;
+    const PerformerModel est = Calibrate(KinematicModel::Db(), s.zero.markers, lm, s.rom.markers, lm, o, &notes);
+    const Accuracy sym = Measure(est, s);
+    const ModelAssessment judged = AssessModel(est, notes.noise);
+    std::printf("%s, pelvis %.0f mm off B: worst axis %.3f mm (%s) without --symmetric, %.3f mm (%s) with; joint RMS "
+                "%.3f / %.3f deg; hips at y %.1f / %.1f mm (truth %.1f / %.1f)\n", pose, kPelvisShift / kMm,
+                free.axis / kMm, free.worst_joint.c_str(), sym.axis / kMm, sym.worst_joint.c_str(), free.joint_rms / kDeg,
+                sym.joint_rms / kDeg, est.kinematics.joint(t.JointIndex("l_hip_abd")).q_B.y() / kMm,
+                est.kinematics.joint(t.JointIndex("r_hip_abd")).q_B.y() / kMm,
+                t.joint(t.JointIndex("l_hip_abd")).q_B.y() / kMm, t.joint(t.JointIndex("r_hip_abd")).q_B.y() / kMm);
+    EXPECT_LT(sym.axis, kAxisTarget) << pose << ": " << sym.worst_joint;
+    EXPECT_LE(sym.axis, free.axis + kSymmetricTolerance) << pose;
+    EXPECT_LE(sym.joint_rms, free.joint_rms + kSymmetricJointTolerance) << pose;
+    EXPECT_TRUE(sym.all_converged) << pose;
+    std::string problems;
+    for (const std::string& p : judged.problems) problems += p + "; ";
+    EXPECT_TRUE(judged.plausible()) << pose << ": " << problems;
   }
 }
 
