@@ -154,6 +154,18 @@ class ChainProblem : public ceres::EvaluationCallback {
     }
     axis_start_ = axis_;
     theta_full_ = Eigen::VectorXd::Zero(model_.num_joints());
+    // the links each side's evaluation updates: its markers' links and every link above them
+    for (const Side& side : sides_) {
+      std::vector<char> needed(model_.num_links(), 0);
+      for (int i : side.markers) {
+        for (int l = model_.PartLink(markers_.parts[i]); l >= 0; l = model_.link(l).parent) needed[l] = 1;
+      }
+      std::vector<int> links;
+      for (int l = 0; l < model_.num_links(); ++l) {
+        if (needed[l]) links.push_back(l);
+      }
+      links_.push_back(std::move(links));
+    }
     // the marker-bearing parts of each side and the joints entering each (Section 6's segments)
     segments_.resize(sides_.size());
     for (size_t s = 0; s < sides_.size(); ++s) {
@@ -585,6 +597,10 @@ class ChainProblem : public ceres::EvaluationCallback {
     so.function_tolerance = 1e-8;
     so.parameter_tolerance = 1e-9;
     so.gradient_tolerance = 1e-12;
+    // no projected line search after each step (Ceres does one when there are bounds): it costs an
+    // evaluation with Jacobians per iteration, and the steps from the analytic start rarely touch a
+    // bound; a step that would cross one is still projected onto it
+    so.max_num_line_search_step_size_iterations = 0;
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
@@ -823,11 +839,10 @@ class ChainProblem : public ceres::EvaluationCallback {
   // Residuals and Jacobian blocks of one frame's markers into the caches.
   void EvaluateFrame(const FrameObs& o, const double* theta, bool jacobians) {
     const Side& side = sides_[o.side];
-    theta_full_.setZero();
     for (int k = 0; k < n_theta_; ++k) theta_full_[side.joints[k]] = theta[k];
-    // non-mocap joints on the chain (wrists) stay at 0; the parent's own path is at 0 so E_parent = I
-    UpdateKinematics(model_, o.r_P, o.T_P.translation(), theta_full_, ws_);
-    const int nj = model_.num_joints();
+    // only the side's links: the rest of the body does not move its markers. Non-mocap joints on
+    // the chain (wrists) stay at 0; the parent's own path is at 0 so E_parent = I
+    UpdateKinematicsOfLinks(model_, o.r_P, o.T_P.translation(), theta_full_, links_[o.side], ws_);
     const int K = static_cast<int>(o.markers.size());
     points_.resize(K);
     for (int m = 0; m < K; ++m) {
@@ -844,9 +859,9 @@ class ChainProblem : public ceres::EvaluationCallback {
     }
     if (p_.size() < 3 * K) {
       p_.resize(3 * K);
-      J_.resize(3 * K, 3 * nj);
+      J_.resize(3 * K, 3 * n_theta_);
     }
-    PointsAndJacobian(model_, ws_, points_, p_.head(3 * K), J_.topRows(3 * K), {.theta = 0, .axis = nj});
+    PointsAndJointJacobian(model_, ws_, points_, side.joints, p_.head(3 * K), J_.topRows(3 * K));
     for (int m = 0; m < K; ++m) {
       const int slot = o.cache_offset + m;
       const int i = side.markers[o.markers[m]];
@@ -856,9 +871,7 @@ class ChainProblem : public ceres::EvaluationCallback {
       const Eigen::Matrix3d R_world_E = o.T_P.linear() * ws_.E[points_[m].link].linear();
       for (int k = 0; k < n_theta_; ++k) {
         const int j = side.joints[k];
-        Eigen::Matrix<double, 3, 2> Ja;
-        Ja.col(0) = J_.block<3, 1>(3 * m, nj + 2 * j);
-        Ja.col(1) = J_.block<3, 1>(3 * m, nj + 2 * j + 1);
+        Eigen::Matrix<double, 3, 2> Ja = J_.block<3, 2>(3 * m, n_theta_ + 2 * k);
         Ja += R_world_E * d0_[(i * sides_.size() + o.side) * n_theta_ + k];
         if (side.mirrored) {
           // the parameters are the first side's coordinates; this side's y is 2 mirror_y less theirs
@@ -868,7 +881,7 @@ class ChainProblem : public ceres::EvaluationCallback {
           }
         }
         for (int row = 0; row < 3; ++row) {
-          jt_[(3 * slot + row) * n_theta_ + k] = sqrt_w * J_(3 * m + row, j);
+          jt_[(3 * slot + row) * n_theta_ + k] = sqrt_w * J_(3 * m + row, k);
           ja_[(3 * slot + row) * 2 * n_theta_ + 2 * k] = sqrt_w * Ja(row, 0);
           ja_[(3 * slot + row) * 2 * n_theta_ + 2 * k + 1] = sqrt_w * Ja(row, 1);
         }
@@ -885,6 +898,7 @@ class ChainProblem : public ceres::EvaluationCallback {
   int n_theta_ = 0;
   std::vector<double> axis_, axis_start_;
   std::vector<std::vector<Segment>> segments_;  // per side
+  std::vector<std::vector<int>> links_;         // per side: the links its markers' poses depend on, ascending
   std::vector<FrameObs> frames_;
   std::vector<double> theta_, theta_analytic_;
   std::vector<double> parent_ssr_, parent_dof_;  // per side: the parent fits' squared residuals, degrees of freedom

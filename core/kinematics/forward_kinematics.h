@@ -48,6 +48,14 @@ struct KinematicsWorkspace {
 void UpdateKinematics(const KinematicModel& model, const Eigen::Vector3d& r, const Eigen::Vector3d& d,
                       const Eigen::Ref<const Eigen::VectorXd>& theta, KinematicsWorkspace& ws);
 
+/// UpdateKinematics for the links `links` only, each after its parent (ascending indices do it):
+/// their E and the n, q, M of the joints that lead to them, and g(r, d) and J_l. The other links'
+/// entries keep their values, so a link whose parent is not listed builds on the parent's last E
+/// (the torso's, link 0, is always the identity). For evaluating one limb in many frames.
+void UpdateKinematicsOfLinks(const KinematicModel& model, const Eigen::Vector3d& r, const Eigen::Vector3d& d,
+                             const Eigen::Ref<const Eigen::VectorXd>& theta, std::span<const int> links,
+                             KinematicsWorkspace& ws);
+
 /// The pose of link `link` in the world after UpdateKinematics: g * E_link * X_B_link0.
 Eigen::Isometry3d LinkPose(const KinematicModel& model, const KinematicsWorkspace& ws, int link);
 
@@ -68,5 +76,14 @@ inline Eigen::Vector3d PointInWorld(const KinematicsWorkspace& ws, const BodyPoi
 void PointsAndJacobian(const KinematicModel& model, const KinematicsWorkspace& ws,
                        std::span<const BodyPoint> points, Eigen::Ref<Eigen::VectorXd> p_world,
                        Eigen::Ref<Eigen::MatrixXd> J, const JacobianLayout& layout);
+
+/// Positions of K body points in the world and their Jacobian (3K x 3n) with respect to the angles
+/// and axis locations of the n joints `joints` only: joint joints[k]'s angle at column k, its two
+/// free location coordinates (Joint::free_axes() order) at columns n + 2k and n + 2k + 1; the
+/// columns of a joint not on a point's chain are zero. The same blocks as PointsAndJacobian's,
+/// without the columns of the rest of the body.
+void PointsAndJointJacobian(const KinematicModel& model, const KinematicsWorkspace& ws,
+                            std::span<const BodyPoint> points, std::span<const int> joints,
+                            Eigen::Ref<Eigen::VectorXd> p_world, Eigen::Ref<Eigen::MatrixXd> J);
 
 }  // namespace mimic

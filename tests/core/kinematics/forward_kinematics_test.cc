@@ -1,6 +1,8 @@
 #include "core/kinematics/forward_kinematics.h"
 
+#include <algorithm>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -121,6 +123,60 @@ TEST_F(JacobianTest, AxisLocationBlockMatchesCentralDifferences) {
         EXPECT_LT(RelError(J.col(2 * j + f), numeric), kRelTol)
             << model_.joint(j).name << " coordinate " << axis << ", trial " << trial;
       }
+    }
+  }
+}
+
+// One limb's links and joints only (as the calibration's chain fits evaluate them): the same
+// positions as the whole body's, and the joints' columns match central differences.
+TEST_F(JacobianTest, OneLimbsLinksAndJointsMatchTheWholeBody) {
+  std::mt19937 rng(9);
+  for (const char* part : {"l_lower_arm", "r_foot"}) {
+    const int tip = model_.LinkIndex(part);
+    ASSERT_GE(tip, 0) << part;
+    std::vector<int> links, joints;
+    for (int l = tip; l >= 0; l = model_.link(l).parent) links.insert(links.begin(), l);
+    for (const ChainStep& s : model_.PathToLink(tip)) joints.push_back(s.joint);
+    std::reverse(joints.begin(), joints.end());  // any order: the columns follow `joints`
+    for (int trial = 0; trial < 10; ++trial) {
+      const Config c = RandomConfig(model_, rng);
+      std::vector<BodyPoint> pts;
+      std::uniform_real_distribution<double> u(-0.1, 0.1);
+      for (int l : links) pts.push_back({l, model_.link(l).X_B_link0 * Eigen::Vector3d(u(rng), u(rng), u(rng))});
+      KinematicsWorkspace ws(model_);
+      UpdateKinematicsOfLinks(model_, c.r, c.d, c.theta, links, ws);
+      const int n = static_cast<int>(joints.size());
+      Eigen::VectorXd p(3 * pts.size());
+      Eigen::MatrixXd J(3 * pts.size(), 3 * n);
+      PointsAndJointJacobian(model_, ws, pts, joints, p, J);
+      EXPECT_LT((p - Positions(model_, c, pts)).norm(), 1e-12) << part;
+      for (int k = 0; k < n; ++k) {
+        const int j = joints[k];
+        Config a = c, b = c;
+        a.theta[j] += kStep;
+        b.theta[j] -= kStep;
+        EXPECT_LT(RelError(J.col(k), (Positions(model_, a, pts) - Positions(model_, b, pts)) / (2 * kStep)), kRelTol)
+            << model_.joint(j).name;
+        for (int f = 0; f < 2; ++f) {
+          const int axis = model_.joint(j).free_axes()[f];
+          KinematicModel ma = model_, mb = model_;
+          Eigen::Vector3d qa = model_.joint(j).q_B, qb = qa;
+          qa[axis] += kStep;
+          qb[axis] -= kStep;
+          ma.SetAxisPoint(j, qa);
+          mb.SetAxisPoint(j, qb);
+          EXPECT_LT(RelError(J.col(n + 2 * k + f), (Positions(ma, c, pts) - Positions(mb, c, pts)) / (2 * kStep)), kRelTol)
+              << model_.joint(j).name << " coordinate " << axis;
+        }
+      }
+      // a joint off the points' chains has zero columns
+      const int other = model_.JointIndex(std::string(part).rfind("l_", 0) == 0 ? "r_elbow" : "l_knee");
+      std::vector<int> with_other = joints;
+      with_other.push_back(other);
+      Eigen::MatrixXd J2(3 * pts.size(), 3 * (n + 1));
+      PointsAndJointJacobian(model_, ws, pts, with_other, p, J2);
+      EXPECT_EQ(J2.col(n).norm(), 0.0);
+      EXPECT_EQ(J2.middleCols(n + 1 + 2 * n, 2).norm(), 0.0);
     }
   }
 }
