@@ -201,7 +201,7 @@ PerformerModel Calibrate(const KinematicModel& db, const MarkerTrial& zero_trial
     const double mid = PelvisMidPlaneY(zero, rom_markers);
     char line[200];
     std::snprintf(line, sizeof(line), "symmetric: arms mirrored about B's x-z plane, legs about the pelvis's mid-plane, "
-                  "%.1f mm to the %s of it", std::abs(mid) * 1e3, mid >= 0.0 ? "left" : "right");
+                  "%.1f mm %s of B's", std::abs(mid) * 1e3, mid >= 0.0 ? "left" : "right");
     Log(o, line);
   }
   if (!axes.progress) axes.progress = o.log;
