@@ -597,10 +597,10 @@ class ChainProblem : public ceres::EvaluationCallback {
     so.function_tolerance = 1e-8;
     so.parameter_tolerance = 1e-9;
     so.gradient_tolerance = 1e-12;
-    // no projected line search after each step (Ceres does one when there are bounds): it costs an
-    // evaluation with Jacobians per iteration, and the steps from the analytic start rarely touch a
-    // bound; a step that would cross one is still projected onto it
-    so.max_num_line_search_step_size_iterations = 0;
+    // with bounds, Ceres follows each step by a projected line search; interpolated quadratically
+    // it needs only costs, where the default cubic one evaluates the Jacobians at every trial
+    // (the search shortens the steps that bounds clip, which the hard basins need)
+    so.line_search_interpolation_type = ceres::QUADRATIC;
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
