@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "core/fidelity/fidelity.h"
 #include "nodes/realtime.h"
 
 namespace mimic::nodes {
@@ -37,9 +38,17 @@ PlantNode::PlantNode(const KinematicModel& db, const PlantNodeConfig& config)
                         std::memcpy(in.writer.data(), guid, in.writer.size());
                         incoming_.Push(in);
                       }),
+      pose_reader_(participant_, [this](const msg::BodyPose& p, int64_t) { poses_in_.Push(p); }),
       state_writer_(participant_),
       latency_writer_(participant_) {
   config_.Validate(db.num_joints());
+  if (config_.node.status_period > 0) {
+    // the figures of the status period: a window of it, in buckets of a fifth
+    LiveFidelityConfig c;
+    c.window = config_.node.status_period;
+    c.bucket = config_.node.status_period / 5;
+    fidelity_ = std::make_unique<FidelityFeed>(MocapJoints(db), db.num_joints(), c);
+  }
   core_.set_exclusive_ownership(command_reader_.get()->get_qos().ownership().kind ==
                                 eprosima::fastdds::dds::EXCLUSIVE_OWNERSHIP_QOS);
 }
@@ -101,6 +110,10 @@ void PlantNode::Publish() {
   int64_t window_start = MonotonicNs();
   status.MaybePrint(window_start);
   auto drain = [&] {
+    while (const msg::BodyPose* p = poses_in_.Front()) {
+      if (fidelity_) fidelity_->AddPose(*p);
+      poses_in_.Pop();
+    }
     while (const msg::LatencyRecord* r = records_out_.Front()) {
       latency_writer_.Write(*r);
       records_.fetch_add(1, std::memory_order_relaxed);
@@ -114,6 +127,7 @@ void PlantNode::Publish() {
       ++error_ticks;
       torque_saturations = s->torque_saturations();
       holding = s->holding();
+      if (fidelity_) fidelity_->AddPlantState(*s);
       if (s->seq() % static_cast<uint64_t>(config_.state_every) == 0) state_writer_.Write(*s);
       states_out_.Pop();
     }
@@ -126,15 +140,26 @@ void PlantNode::Publish() {
     status.CountDrop(lost - lost_reported);
     lost_reported = lost;
     const uint64_t received = received_.load();
+    if (!status.Due(now)) continue;
     const double seconds = static_cast<double>(now - window_start) * 1e-9;
-    char extra[480];
+    // the robot against the performer over the period (mimic-dashboard's figure)
+    char fidelity[160] = "fidelity --";
+    if (fidelity_) {
+      const LiveFidelityView f = fidelity_->View();
+      if (f.valid) {
+        std::snprintf(fidelity, sizeof fidelity, "fidelity lag 0 RMS %.2f deg, best lag %.0f ms%s RMS %.2f deg",
+                      f.rms_zero * 180.0 / M_PI, f.lag * 1e3, f.best_at_limit ? " (limit)" : "",
+                      f.rms_best * 180.0 / M_PI);
+      }
+    }
+    char extra[640];
     std::snprintf(extra, sizeof extra,
-                  "cmds %.1f Hz | jitter p99 %.0f us | missed %lld | tracking rms %.3f deg | torque sat %llu | "
+                  "cmds %.1f Hz | jitter p99 %.0f us | missed %lld | tracking rms %.3f deg | %s | torque sat %llu | "
                   "clamped %llu | rejected %llu (foreign %llu, invalid %llu) | %s | upstream deadline misses %llu, "
                   "liveliness lost %llu",
                   seconds > 0 ? static_cast<double>(received - received_reported) / seconds : 0.0,
                   static_cast<double>(jitter.Percentile(99)) * 1e-3, static_cast<long long>(missed_.load()),
-                  error_ticks ? std::sqrt(error_sq / static_cast<double>(error_ticks)) * 180.0 / M_PI : 0.0,
+                  error_ticks ? std::sqrt(error_sq / static_cast<double>(error_ticks)) * 180.0 / M_PI : 0.0, fidelity,
                   static_cast<unsigned long long>(torque_saturations),
                   static_cast<unsigned long long>(clamped_.load()), static_cast<unsigned long long>(rejected_.load()),
                   static_cast<unsigned long long>(foreign_.load()), static_cast<unsigned long long>(invalid_.load()),

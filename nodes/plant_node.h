@@ -12,17 +12,23 @@
 /// * a publishing thread writes the records and the (decimated) states, and prints the status line:
 ///   rate, commands dropped (gaps in JointCommand.seq: lost on the way or in a full queue), commands
 ///   rejected (from a writer other than the one followed, bad values: plant_core.h), latency
-///   capture -> applied, PD period jitter, missed deadlines, tracking error.
+///   capture -> applied, PD period jitter, missed deadlines, tracking error, and the robot's fidelity
+///   over the status period: its measured angles against the performer's (mimic/body_pose, which
+///   the plant reads for this alone) at lag 0 and at the best lag, RMS over DB's mocap joints
+///   (FidelityFeed, as mimic-dashboard shows it). Fast DDS hands the body poses to the publishing
+///   thread through a queue; the PD loop never sees them.
 
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <thread>
 
 #include "core/kinematics/kinematic_model.h"
 #include "nodes/clock_responder.h"
 #include "nodes/endpoint.h"
+#include "nodes/fidelity_feed.h"
 #include "nodes/handover_queue.h"
 #include "nodes/node_options.h"
 #include "nodes/plant_core.h"
@@ -81,9 +87,12 @@ class PlantNode {
   HandoverQueue<PlantCommand, 128> incoming_;
   HandoverQueue<msg::LatencyRecord, 512> records_out_;
   HandoverQueue<msg::PlantState, 512> states_out_;
+  HandoverQueue<msg::BodyPose, 256> poses_in_;  // the performer, for the status line's fidelity
+  std::unique_ptr<FidelityFeed> fidelity_;      // over the status period (none without status lines)
   Participant participant_;
   ClockResponder clock_responder_;  // the dashboard's clock round trips (clock_responder.h)
   Reader<JointCommandTopic> command_reader_;
+  Reader<BodyPoseTopic> pose_reader_;
   Writer<PlantStateTopic> state_writer_;
   Writer<LatencyTopic> latency_writer_;
   // the PD loop's batch of arrived commands

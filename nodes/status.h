@@ -44,6 +44,8 @@ class StatusReporter {
   /// If a period has passed since the last line, prints one line (stdout, flushed) with `extra`
   /// appended and starts a new period. Returns whether it printed.
   bool MaybePrint(int64_t now_ns, std::string_view extra = {});
+  /// Whether MaybePrint(now_ns) would print (a period has passed): build a costly `extra` only then.
+  bool Due(int64_t now_ns) const { return period_ns_ > 0 && window_start_ns_ >= 0 && now_ns - window_start_ns_ >= period_ns_; }
   /// Formats the line for the period ending at `now_ns` without printing or resetting.
   std::string Format(int64_t now_ns, std::string_view extra);
 

@@ -12,9 +12,9 @@
 /// carries it (joint_command, body_pose, markers), and the view says which.
 ///
 /// Fidelity (DESIGN section 10), when the model is given the joints to compare: body poses (capture
-/// instant, angles) and plant states (tick, measured angles) go into a LiveFidelity
-/// (core/fidelity/live_fidelity.h) over the same window, from the first tick that applies a tracking
-/// command (one plant state in kFidelityRobotEvery). And the body poses the limiter would reject, as seen on mimic/body_pose: a non-finite
+/// instant, angles) and plant states (tick, measured angles) go into a FidelityFeed
+/// (nodes/fidelity_feed.h, as mimic-plant's status line has it) over the same window, from the first
+/// tick that applies a tracking command (one plant state in kFidelityRobotEvery). And the body poses the limiter would reject, as seen on mimic/body_pose: a non-finite
 /// angle, a capture stamp not after the previous pose's, a jump (a compared joint moving more than
 /// kJumpTolerance from one pose to the next).
 /// Clocks (nodes/clock_probe.h): the pongs of the dashboard's pings give each node's clock offset
@@ -46,6 +46,7 @@
 #include "idl/performer_model.h"
 #include "idl/plant_state.h"
 #include "nodes/clock_probe.h"
+#include "nodes/fidelity_feed.h"
 
 namespace mimic::tools {
 
@@ -307,7 +308,7 @@ class DashboardModel {
   /// rad from one body pose to the next: a jump (the limiter's default jump tolerance).
   static constexpr double kJumpTolerance = 0.25;
   /// Plant states compared for fidelity: one in this many.
-  static constexpr uint64_t kFidelityRobotEvery = 4;
+  static constexpr uint64_t kFidelityRobotEvery = nodes::FidelityFeed::kDefaultRobotEvery;
   /// ns of clock offset from which a node's stamps are flagged (chrony on a LAN keeps well under it).
   static constexpr int64_t kClockOffsetThresholdNs = 1'000'000;
 
@@ -327,7 +328,8 @@ class DashboardModel {
     if (!fidelity_joints_.empty()) {
       LiveFidelityConfig c;
       c.window = std::max(window_s, c.bucket);
-      fidelity_ = std::make_unique<LiveFidelity>(fidelity_joints_, static_cast<int>(joint_names_.size()), c);
+      fidelity_ = std::make_unique<nodes::FidelityFeed>(fidelity_joints_, static_cast<int>(joint_names_.size()), c,
+                                                        static_cast<int>(kFidelityRobotEvery));
     }
   }
 
@@ -383,14 +385,9 @@ class DashboardModel {
     commands_clamped_ = s.commands_clamped();
     commands_rejected_ = s.commands_rejected();
     sim_time_ = s.sim_time();
-    // the robot's series from the first tick applying a tracking command (record_fidelity.h)
-    if (!plant_tracking_seen_) plant_tracking_seen_ = s.stamps().capture_ns() != 0 && !s.transition();
-    // one plant state in kFidelityRobotEvery: at 420 Hz as often as the performer's frames, a quarter
-    // of the cost on the DDS thread (tests/bench/fidelity_benchmark)
-    if (fidelity_ && plant_tracking_seen_ && s.num_joints() == joint_names_.size() &&
-        plant_for_fidelity_++ % kFidelityRobotEvery == 0) {
-      fidelity_->AddRobot(s.tick_ns(), std::span<const double>(s.position().data(), s.num_joints()));
-    }
+    // the robot's series from the first tick applying a tracking command, one plant state in
+    // kFidelityRobotEvery (nodes/fidelity_feed.h)
+    if (fidelity_) fidelity_->AddPlantState(s);
   }
   void OnLatency(const msg::LatencyRecord& r, int64_t rx_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -598,7 +595,7 @@ class DashboardModel {
     have_previous_pose_ = true;
     previous_capture_ns_ = t;
     std::copy_n(q, n, previous_pose_.begin());
-    if (fidelity_ && t != 0) fidelity_->AddPerformer(t, std::span<const double>(q, n));
+    if (fidelity_) fidelity_->AddPose(p);
   }
 
   // the pipeline node a participant name belongs to (0 replayer, 1 ik, 2 limiter, 3 plant), -1 none
@@ -673,9 +670,7 @@ class DashboardModel {
   uint32_t markers_visible_ = 0, markers_total_ = 0;
 
   std::vector<int> fidelity_joints_;
-  std::unique_ptr<LiveFidelity> fidelity_;
-  bool plant_tracking_seen_ = false;
-  uint64_t plant_for_fidelity_ = 0;
+  std::unique_ptr<nodes::FidelityFeed> fidelity_;
   DashboardView::BadPoseView bad_poses_;
   std::vector<double> previous_pose_;  // (joints) the previous pose that was not bad
   int64_t previous_capture_ns_ = 0;

@@ -22,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include "core/capture/c3d_writer.h"
+#include "core/fidelity/fidelity.h"
 #include "core/kinematics/kinematic_model.h"
 #include "core/synthetic/synthetic_performer.h"
 #include "sim/planning/collision_checker.h"
@@ -38,6 +39,10 @@ constexpr int kDomain = 121;
 constexpr double kReplaySeconds = 10.0;
 constexpr double kTrackingRmsLimit = 2.0 * M_PI / 180.0;  // after the first second
 constexpr double kLimitTolerance = 1e-9;            // rad
+// The plant's status lines' fidelity (each over its period), pooled, against the whole run's from
+// this test's own recording (core/fidelity, as mimic-fidelity computes it): the windows differ (the
+// lines tile the run only roughly), so agreement is to this fraction.
+constexpr double kFidelityAgreement = 0.35;
 
 const std::string kBin = std::string(MIMIC_BINARY_DIR) + "/bin/";
 const std::string kData = std::string(MIMIC_BINARY_DIR) + "/data/synthetic/";
@@ -229,9 +234,21 @@ TEST(Pipeline, FourProcessesOnTheBundledClip) {
       }
     }
   });
+  // the performer (body poses) and the robot (plant states from the first tick applying a tracking
+  // command) for fidelity, as mimic-fidelity reads a recording
+  JointSeriesBuilder performer(db.num_joints()), robot(db.num_joints());
+  bool robot_tracking = false;
   Reader<PlantStateTopic> state_reader(participant, [&](const msg::PlantState& s, int64_t) {
     std::lock_guard<std::mutex> lock(mutex);
     if (!s.holding() && !s.transition() && s.source_seq() > 0) tracking.emplace_back(s.seq(), s.tracking_error_rms());
+    robot_tracking = robot_tracking || (s.stamps().capture_ns() != 0 && !s.transition());
+    if (robot_tracking) robot.Add(s.tick_ns(), std::span<const double>(s.position().data(), db.num_joints()));
+  });
+  Reader<BodyPoseTopic> pose_reader(participant, [&](const msg::BodyPose& p, int64_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (p.status() != msg::POSE_FAILED && p.stamps().capture_ns() != 0) {
+      performer.Add(p.stamps().capture_ns(), std::span<const double>(p.joint_angles().data(), db.num_joints()));
+    }
   });
 
   std::vector<Process> nodes;
@@ -309,6 +326,30 @@ TEST(Pipeline, FourProcessesOnTheBundledClip) {
               "order, %llu commands, tracking RMS %.3f deg\n",
               static_cast<unsigned long long>(published), reached.size(), missing.empty() ? "none" : missing.c_str(),
               complete.size(), static_cast<unsigned long long>(commands), rms * 180.0 / M_PI);
+
+  // the plant's status lines carry the robot's fidelity against the performer (issue 12), near the
+  // figure of the whole run
+  const std::string plant_log = Read(nodes[0].log);
+  const std::regex fidelity_re("fidelity lag 0 RMS ([0-9.]+) deg, best lag ([0-9]+) ms");
+  double sum_sq = 0.0;
+  int lines = 0;
+  for (auto it = std::sregex_iterator(plant_log.begin(), plant_log.end(), fidelity_re); it != std::sregex_iterator();
+       ++it) {
+    const double line_rms = std::stod((*it)[1]) * M_PI / 180.0;
+    const double lag_ms = std::stod((*it)[2]);
+    EXPECT_LE(lag_ms, 300.0) << it->str();
+    sum_sq += line_rms * line_rms;
+    ++lines;
+  }
+  ASSERT_GE(lines, 2) << "status lines with a fidelity figure; plant log:\n" << plant_log;
+  const FidelityReport report = CompareJointSeries(db, performer.Build(), robot.Build(), MocapJoints(db));
+  const double whole_run = report.at_zero.overall.rms, from_lines = std::sqrt(sum_sq / lines);
+  RecordProperty("fidelity_rms0_deg", std::to_string(whole_run * 180.0 / M_PI));
+  RecordProperty("status_fidelity_rms0_deg", std::to_string(from_lines * 180.0 / M_PI));
+  EXPECT_NEAR(from_lines, whole_run, kFidelityAgreement * whole_run)
+      << lines << " status lines; plant log:\n" << plant_log;
+  std::printf("pipeline: fidelity robot vs performer at lag 0: %.2f deg over the run, %.2f deg from %d plant status "
+              "lines\n", whole_run * 180.0 / M_PI, from_lines * 180.0 / M_PI, lines);
 }
 
 
