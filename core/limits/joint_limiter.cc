@@ -33,9 +33,15 @@ constexpr double kLimitPenalty = 1e3;
 constexpr int kNewtonIterations = 4;
 constexpr double kPlanTolerance = 1e-3;  // of the acceleration limit: the plan has settled
 
-using BlockMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, JointLimiter::kMaxBlocks,
-                                  JointLimiter::kMaxBlocks>;
-using BlockVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, JointLimiter::kMaxBlocks, 1>;
+
+// H (lower triangle) += k w w^T.
+void AddLowerOuter(double k, const Eigen::Matrix<double, JointLimiter::kMaxBlocks, 1>& w,
+                   Eigen::Matrix<double, JointLimiter::kMaxBlocks, JointLimiter::kMaxBlocks>& H) {
+  for (int c = 0; c < JointLimiter::kMaxBlocks; ++c) {
+    const double kc = k * w[c];
+    for (int r = c; r < JointLimiter::kMaxBlocks; ++r) H(r, c) += kc * w[r];
+  }
+}
 
 }  // namespace
 
@@ -81,7 +87,8 @@ JointLimiter::JointLimiter(const KinematicModel& db, const JointLimiterConfig& c
   ring_.assign(static_cast<size_t>(config_.max_buffered) * n, 0.0);
   ring_dt_.assign(static_cast<size_t>(config_.max_buffered), 0.0);
   saturations_.assign(n, {});
-  warm_.assign(n, {});
+  warm_.assign(n, PlanVector::Zero());
+  factors_.resize(static_cast<size_t>(n));
   for (int j = 0; j < n; ++j) q_[j] = q_before_[j] = std::clamp(0.0, lower_[j], upper_[j]);
 
   // the prediction's fit: x(tau) ~ c0 + c1 tau + c2 tau^2 / 2 over the newest fit_n_ samples at unit
@@ -115,7 +122,7 @@ void JointLimiter::Reset(std::span<const double> q) {
     v_[j] = 0.0;
     q_before_[j] = q_[j];
     v_before_[j] = 0.0;
-    warm_[j].fill(0.0);
+    warm_[j].setZero();
   }
   in_run_ = false;
 }
@@ -196,7 +203,7 @@ bool JointLimiter::OnIdle(int64_t now_ns) {
   std::copy(q_.begin(), q_.end(), q_before_.begin());
   std::fill(v_.begin(), v_.end(), 0.0);
   std::fill(v_before_.begin(), v_before_.end(), 0.0);
-  for (auto& w : warm_) w.fill(0.0);
+  for (auto& w : warm_) w.setZero();
   period_ = config_.hold_period;
   saturated_mask_ = 0;
   last_output_now_ns_ = now_ns;
@@ -218,8 +225,9 @@ void JointLimiter::Prepare(double dt, int steps) {
   }
   plan_blocks_ = block_of_[steps - 1] + 1;
   // v_i = v + dt sum_{l <= i} u_blk(l);  q_i = q + dt sum_{l <= i} v_l  (the command's own rule)
+  // (columns from plan_blocks_ on: zero)
   for (int i = 0; i < steps; ++i) {
-    for (int c = 0; c < plan_blocks_; ++c) {
+    for (int c = 0; c < kMaxBlocks; ++c) {
       F_[i][c] = (i > 0 ? F_[i - 1][c] : 0.0) + (block_of_[i] == c ? dt : 0.0);
       G_[i][c] = (i > 0 ? G_[i - 1][c] : 0.0) + dt * F_[i][c];
     }
@@ -235,15 +243,17 @@ void JointLimiter::Prepare(double dt, int steps) {
     i += gap;
   }
   double largest = 0.0;
+  H0_.setIdentity();  // the blocks beyond plan_blocks_: decoupled, a zero step
   for (int r = 0; r < plan_blocks_; ++r) {
     for (int c = 0; c < plan_blocks_; ++c) {
       double s = 0.0;
       for (int m = 0; m < plan_points_; ++m) s += weight_[m] * G_[point_[m]][r] * G_[point_[m]][c];
-      H0_[r][c] = s;
+      H0_(r, c) = s;
     }
-    largest = std::max(largest, H0_[r][r]);
+    largest = std::max(largest, H0_(r, r));
   }
-  for (int r = 0; r < plan_blocks_; ++r) H0_[r][r] += 1e-9 * largest;
+  for (int r = 0; r < plan_blocks_; ++r) H0_(r, r) += 1e-9 * largest;
+  for (PlanFactor& f : factors_) f.valid = false;  // of the matrices before
 }
 
 void JointLimiter::Predict(int j, int64_t index, int steps, double dt) {
@@ -282,7 +292,12 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
   planned = false;
   const int steps = std::min(kMaxSteps, static_cast<int>(std::ceil(config_.horizon / dt - 1e-9)));
   if (steps <= 0) return (std::clamp(Buffered(index, j), lo, hi) - q) / dt;
-  Predict(j, index, steps, dt);
+  // a joint held at 0 (the non-mocap rule): its targets, known and predicted, are all 0
+  if (rule_[j] == NonMocapRule::kZero) {
+    std::fill_n(x_.begin(), steps, 0.0);
+  } else {
+    Predict(j, index, steps, dt);
+  }
 
   // the performer's motion over the horizon, clamped into the position limits and continued from
   // the command: within DB's velocity and acceleration limits? Then it is the nearest DB can be.
@@ -306,66 +321,113 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
   const int nb = plan_blocks_;
   const double ubound = amax > 0.0 ? amax : 1e9;
   const double mu_q = kLimitPenalty, mu_v = kLimitPenalty * dt * dt;
-  std::array<double, kMaxBlocks>& u = warm_[j];
-  for (int c = 0; c < nb; ++c) u[c] = std::clamp(u[c], -ubound, ubound);
-  BlockMatrix H(nb, nb);
-  BlockVector g(nb), delta(nb);
-  std::array<bool, kMaxBlocks> fixed{};
-  // the cost (rad^2) of a plan u, and, when asked, its Gauss-Newton Hessian and gradient: the
-  // tracking error and the penalties of the states beyond a limit (a piecewise quadratic)
-  auto evaluate = [&](const std::array<double, kMaxBlocks>& w, bool derivatives) {
-    double cost = 0.0;
-    if (derivatives) {
-      for (int r = 0; r < nb; ++r) {
-        for (int c = 0; c < nb; ++c) H(r, c) = H0_[r][c];
-        g[r] = 0.0;
-      }
-    }
-    for (int m = 0; m < plan_points_; ++m) {
+  // fixed-size algebra over kMaxBlocks: the blocks beyond nb have zero sensitivities (G_, F_), an
+  // identity in H0_ and a zero plan, so they add exact zeros and solve to a zero step
+  PlanVector& u = warm_[j];
+  for (int c = 0; c < kMaxBlocks; ++c) u[c] = c < nb ? std::clamp(u[c], -ubound, ubound) : 0.0;
+  const int np = plan_points_;
+  // the scored states of a plan w (position and velocity at each point: affine in w)
+  std::array<double, kMaxSteps> qu, vu, dq, dv, qt, vt;
+  auto states = [&](const PlanVector& w, std::array<double, kMaxSteps>& qs, std::array<double, kMaxSteps>& vs) {
+    for (int m = 0; m < np; ++m) {
       const int i = point_[m];
-      const double wm = weight_[m];
-      double qi = q + (i + 1) * dt * v, vi = v;
-      for (int c = 0; c < nb; ++c) {
-        qi += G_[i][c] * w[c];
-        vi += F_[i][c] * w[c];
-      }
-      const double e = qi - x_[i];
-      const double over_q = qi > hi ? qi - hi : qi < lo ? qi - lo : 0.0;
-      const double over_v = vi > vmax ? vi - vmax : vi < -vmax ? vi + vmax : 0.0;
-      cost += 0.5 * wm * (e * e + mu_q * over_q * over_q + mu_v * over_v * over_v);
-      if (!derivatives) continue;
-      for (int c = 0; c < nb; ++c) g[c] += wm * (G_[i][c] * (e + mu_q * over_q) + mu_v * F_[i][c] * over_v);
-      if (over_q != 0.0) {
-        for (int r = 0; r < nb; ++r)
-          for (int c = 0; c < nb; ++c) H(r, c) += wm * mu_q * G_[i][r] * G_[i][c];
-      }
-      if (over_v != 0.0) {
-        for (int r = 0; r < nb; ++r)
-          for (int c = 0; c < nb; ++c) H(r, c) += wm * mu_v * F_[i][r] * F_[i][c];
-      }
+      qs[m] = q + (i + 1) * dt * v + G_[i].dot(w);
+      vs[m] = v + F_[i].dot(w);
+    }
+  };
+  // the cost (rad^2) of those states: the tracking error and the penalties of the states beyond a
+  // limit (a piecewise quadratic, convex in w)
+  auto cost_of = [&](const std::array<double, kMaxSteps>& qs, const std::array<double, kMaxSteps>& vs) {
+    double cost = 0.0;
+    for (int m = 0; m < np; ++m) {
+      const double e = qs[m] - x_[point_[m]];
+      const double over_q = qs[m] > hi ? qs[m] - hi : qs[m] < lo ? qs[m] - lo : 0.0;
+      const double over_v = vs[m] > vmax ? vs[m] - vmax : vs[m] < -vmax ? vs[m] + vmax : 0.0;
+      cost += 0.5 * weight_[m] * (e * e + mu_q * over_q * over_q + mu_v * over_v * over_v);
     }
     return cost;
   };
+  // its gradient in w, and which scored states are beyond a limit (bit m: point m): with the blocks
+  // held at their bounds, that pattern alone makes the Gauss-Newton Hessian
+  PlanVector g, delta, trial;
+  uint32_t beyond_q = 0, beyond_v = 0;
+  auto gradient = [&](const std::array<double, kMaxSteps>& qs, const std::array<double, kMaxSteps>& vs) {
+    g.setZero();
+    beyond_q = beyond_v = 0;
+    for (int m = 0; m < np; ++m) {
+      const int i = point_[m];
+      const double wm = weight_[m];
+      const double e = qs[m] - x_[i];
+      const double over_q = qs[m] > hi ? qs[m] - hi : qs[m] < lo ? qs[m] - lo : 0.0;
+      const double over_v = vs[m] > vmax ? vs[m] - vmax : vs[m] < -vmax ? vs[m] + vmax : 0.0;
+      g += (wm * (e + mu_q * over_q)) * G_[i] + (wm * mu_v * over_v) * F_[i];
+      if (over_q != 0.0) beyond_q |= 1u << m;
+      if (over_v != 0.0) beyond_v |= 1u << m;
+    }
+  };
   // projected Newton with backtracking: every accepted step lowers the cost
-  std::array<double, kMaxBlocks> trial{};
-  double cost = evaluate(u, true);
+  states(u, qu, vu);
+  double cost = cost_of(qu, vu);
+  gradient(qu, vu);
   for (int it = 0; it < kNewtonIterations; ++it) {
     ++plan_iterations_;
     // the acceleration bounds: a block at its bound whose gradient pushes outwards stays there
+    uint32_t fixed = 0;
     for (int c = 0; c < nb; ++c) {
-      fixed[c] = (u[c] >= ubound && g[c] < 0.0) || (u[c] <= -ubound && g[c] > 0.0);
-      if (fixed[c]) {
-        for (int r = 0; r < nb; ++r) H(r, c) = H(c, r) = 0.0;
-        H(c, c) = 1.0;
+      if ((u[c] >= ubound && g[c] < 0.0) || (u[c] <= -ubound && g[c] > 0.0)) {
         g[c] = 0.0;
+        fixed |= 1u << c;
       }
     }
-    delta = H.ldlt().solve(-g);
+    // the Hessian (lower triangle: the factorisation reads no more): H0_, the penalties of the
+    // states beyond a limit, the held blocks decoupled. It is positive definite (H0_ is, the rest
+    // adds squares): Cholesky, and pivoting LDL^T should rounding say otherwise. The joint's last
+    // factorisation is used again when the pattern is the same (the same matrix)
+    PlanFactor& f = factors_[j];
+    if (!(f.valid && f.beyond_q == beyond_q && f.beyond_v == beyond_v && f.fixed == fixed && f.mu_v == mu_v)) {
+      PlanMatrix H = H0_;
+      for (int m = 0; m < np; ++m) {
+        if (beyond_q & (1u << m)) AddLowerOuter(weight_[m] * mu_q, G_[point_[m]], H);
+        if (beyond_v & (1u << m)) AddLowerOuter(weight_[m] * mu_v, F_[point_[m]], H);
+      }
+      for (int c = 0; c < nb; ++c) {
+        if (!(fixed & (1u << c))) continue;
+        H.row(c).setZero();
+        H.col(c).setZero();
+        H(c, c) = 1.0;
+      }
+      f.llt.compute(H);
+      f.valid = f.llt.info() == Eigen::Success;
+      f.beyond_q = beyond_q;
+      f.beyond_v = beyond_v;
+      f.fixed = fixed;
+      f.mu_v = mu_v;
+      if (!f.valid) f.ldlt.compute(H.selfadjointView<Eigen::Lower>());
+    }
+    delta = f.valid ? PlanVector(f.llt.solve(-g)) : PlanVector(f.ldlt.solve(-g));
+    // along the step the states move by (dq, dv) per unit, as long as no block meets its bound
+    for (int m = 0; m < np; ++m) {
+      dq[m] = G_[point_[m]].dot(delta);
+      dv[m] = F_[point_[m]].dot(delta);
+    }
     double alpha = 1.0, trial_cost = cost;
     bool accepted = false;
     for (int halving = 0; halving < 6 && !accepted; ++halving, alpha *= 0.5) {
-      for (int c = 0; c < nb; ++c) trial[c] = std::clamp(u[c] + alpha * delta[c], -ubound, ubound);
-      trial_cost = evaluate(trial, false);
+      bool clamped = false;
+      for (int c = 0; c < kMaxBlocks; ++c) {
+        const double t = u[c] + alpha * delta[c];
+        trial[c] = std::clamp(t, -ubound, ubound);
+        clamped = clamped || trial[c] != t;
+      }
+      if (clamped) {
+        states(trial, qt, vt);
+      } else {
+        for (int m = 0; m < np; ++m) {
+          qt[m] = qu[m] + alpha * dq[m];
+          vt[m] = vu[m] + alpha * dv[m];
+        }
+      }
+      trial_cost = cost_of(qt, vt);
       accepted = trial_cost < cost;
     }
     if (!accepted) break;
@@ -373,8 +435,12 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
     for (int c = 0; c < nb; ++c) change = std::max(change, std::abs(trial[c] - u[c]));
     u = trial;
     const double previous = cost;
-    cost = evaluate(u, true);
-    if (change <= kPlanTolerance * ubound || previous - cost <= 1e-9 * previous) break;
+    cost = trial_cost;
+    // settled, or the budget spent: the derivatives at u are not needed
+    if (change <= kPlanTolerance * ubound || previous - cost <= 1e-9 * previous || it + 1 == kNewtonIterations) break;
+    qu = qt;
+    vu = vt;
+    gradient(qu, vu);
   }
   const double vd = v + u[0] * dt;
   // the next step's first guess: the plan moved on by its first (one-step) block
@@ -472,7 +538,7 @@ void JointLimiter::BrakeJoints(uint32_t mask) {
     vb = (qb - q_before_[j]) / dt;
     q_[j] = qb;
     v_[j] = vb;
-    warm_[j].fill(0.0);
+    warm_[j].setZero();
     saturated_mask_ |= 1u << j;
   }
 }

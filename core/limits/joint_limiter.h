@@ -51,6 +51,9 @@
 #include <stdexcept>
 #include <vector>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
 #include "core/kinematics/kinematic_model.h"
 
 namespace mimic {
@@ -212,16 +215,28 @@ class JointLimiter {
   double plan_dt_ = 0.0;
   int plan_steps_ = 0, plan_blocks_ = 0;
   std::array<int, kMaxSteps> block_of_{};                 // step -> block
-  std::array<std::array<double, kMaxBlocks>, kMaxSteps> G_{};  // dq_i/du_b
-  std::array<std::array<double, kMaxBlocks>, kMaxSteps> F_{};  // dv_i/du_b
+  using PlanVector = Eigen::Matrix<double, kMaxBlocks, 1>;            // per block
+  using PlanMatrix = Eigen::Matrix<double, kMaxBlocks, kMaxBlocks>;   // block x block
+  std::array<PlanVector, kMaxSteps> G_{};                 // dq_i/du_b (zero beyond the plan's blocks)
+  std::array<PlanVector, kMaxSteps> F_{};                 // dv_i/du_b
   std::array<double, kMaxSteps> x_{};                     // the target over the horizon
   int plan_points_ = 0;                                   // steps scored
   std::array<int, kMaxSteps> point_{};                    // their indices
   std::array<double, kMaxSteps> weight_{};                // and weights (steps each stands for)
   int fit_n_ = 0;                                         // samples of the prediction fit
   std::array<double, kMaxFit> fit_vel_{}, fit_acc_{};     // weights of the fit (unit spacing)
-  std::array<std::array<double, kMaxBlocks>, kMaxBlocks> H0_{};  // G^T G + regularisation
-  std::vector<std::array<double, kMaxBlocks>> warm_;      // (num_joints) the last plan per joint
+  PlanMatrix H0_ = PlanMatrix::Identity();               // G^T G + regularisation (identity beyond the blocks)
+  std::vector<PlanVector> warm_;                          // (num_joints) the last plan per joint
+  // a joint's last factorised Hessian, by what makes it: the states beyond a limit (bit per point),
+  // the blocks held at their bounds (bit per block), the velocity penalty (depends on the step)
+  struct PlanFactor {
+    bool valid = false;
+    uint32_t beyond_q = 0, beyond_v = 0, fixed = 0;
+    double mu_v = 0.0;
+    Eigen::LLT<PlanMatrix, Eigen::Lower> llt;
+    Eigen::LDLT<PlanMatrix, Eigen::Lower> ldlt;  // when Cholesky fails (rounding)
+  };
+  std::vector<PlanFactor> factors_;                       // (num_joints)
 };
 
 }  // namespace mimic

@@ -5,13 +5,20 @@
 //    tracker on every joint), with the left forearm swung into the thigh (the guard brakes);
 //  * clip: the joint CSV in $MIMIC_LIMITER_CLIP (e.g. the bundled dance through mimic-convert, as
 //    tests/bench/limiter_offline.sh makes it), when set.
-// Each live without and with the collision guard, and with preview 0.1 s and the guard. Run: build/tests/bench/limiter_benchmark (tools/mimic bench
-// limiter). Times are wall clock (steady_clock) on whatever load the machine has.
+// Each live without and with the collision guard, and with preview 0.1 s and the guard; the first of
+// each is the default live path (mimic-limiter as tools/launch.sh starts it: horizon 0.25 s, no
+// preview, no guard). Run: build/tests/bench/limiter_benchmark (tools/mimic bench limiter).
+// Per step: p50_us / p99_us / max_us are wall clock (steady_clock) on whatever load the machine has
+// (with more runnable threads than cores, p99 and max measure the scheduler); cpu_p50_us /
+// cpu_p99_us are the step's own CPU time (CLOCK_THREAD_CPUTIME_ID, which a preemption does not
+// advance; each reading costs a system call, about 0.3 us, included). Instruction counts, which no
+// load changes: valgrind --tool=callgrind --toggle-collect='mimic::nodes::LimiterCore::Step*'.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <string>
+#include <time.h>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -71,8 +78,14 @@ void Run(benchmark::State& state, const std::vector<std::vector<double>>& stream
     std::copy(stream[k].begin(), stream[k].end(), poses[k].joint_angles().begin());
     poses[k].status(msg::POSE_OK);
   }
-  std::vector<double> us;
+  std::vector<double> us, cpu_us;
   us.reserve(1 << 20);
+  cpu_us.reserve(1 << 20);
+  auto thread_cpu_ns = [] {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  };
   msg::JointCommand out;
   int64_t t = 1'000'000'000;
   size_t k = 0;
@@ -80,16 +93,22 @@ void Run(benchmark::State& state, const std::vector<std::vector<double>>& stream
     msg::BodyPose& p = poses[k];
     t += period_ns;
     p.stamps().capture_ns(t);
+    const int64_t cpu_a = thread_cpu_ns();
     const auto a = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(core.Step(t, &p, out));
     const auto b = std::chrono::steady_clock::now();
+    const int64_t cpu_b = thread_cpu_ns();
     us.push_back(std::chrono::duration<double, std::micro>(b - a).count());
+    cpu_us.push_back(static_cast<double>(cpu_b - cpu_a) * 1e-3);
     k = (k + 1) % poses.size();
   }
   std::sort(us.begin(), us.end());
   state.counters["p50_us"] = us[us.size() / 2];
   state.counters["p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
   state.counters["max_us"] = us.back();
+  std::sort(cpu_us.begin(), cpu_us.end());
+  state.counters["cpu_p50_us"] = cpu_us[cpu_us.size() / 2];
+  state.counters["cpu_p99_us"] = cpu_us[std::min(cpu_us.size() - 1, cpu_us.size() * 99 / 100)];
   state.counters["guard"] = static_cast<double>(core.guard_interventions());
   state.counters["planned_steps"] = static_cast<double>(core.limiter().planned_steps());
 }
