@@ -38,7 +38,6 @@ PlantNode::PlantNode(const KinematicModel& db, const PlantNodeConfig& config)
                         std::memcpy(in.writer.data(), guid, in.writer.size());
                         incoming_.Push(in);
                       }),
-      pose_reader_(participant_, [this](const msg::BodyPose& p, int64_t) { poses_in_.Push(p); }),
       state_writer_(participant_),
       latency_writer_(participant_) {
   config_.Validate(db.num_joints());
@@ -48,6 +47,8 @@ PlantNode::PlantNode(const KinematicModel& db, const PlantNodeConfig& config)
     c.window = config_.node.status_period;
     c.bucket = config_.node.status_period / 5;
     fidelity_ = std::make_unique<FidelityFeed>(MocapJoints(db), db.num_joints(), c);
+    pose_reader_ = std::make_unique<Reader<BodyPoseTopic>>(
+        participant_, [this](const msg::BodyPose& p, int64_t) { poses_in_.Push(p); });
   }
   core_.set_exclusive_ownership(command_reader_.get()->get_qos().ownership().kind ==
                                 eprosima::fastdds::dds::EXCLUSIVE_OWNERSHIP_QOS);

@@ -14,7 +14,7 @@
 ///   rejected (from a writer other than the one followed, bad values: plant_core.h), latency
 ///   capture -> applied, PD period jitter, missed deadlines, tracking error, and the robot's fidelity
 ///   over the status period: its measured angles against the performer's (mimic/body_pose, which
-///   the plant reads for this alone) at lag 0 and at the best lag, RMS over DB's mocap joints
+///   the plant reads for this alone, when it prints status lines) at lag 0 and at the best lag, RMS over DB's mocap joints
 ///   (FidelityFeed, as mimic-dashboard shows it). Fast DDS hands the body poses to the publishing
 ///   thread through a queue; the PD loop never sees them.
 
@@ -92,7 +92,7 @@ class PlantNode {
   Participant participant_;
   ClockResponder clock_responder_;  // the dashboard's clock round trips (clock_responder.h)
   Reader<JointCommandTopic> command_reader_;
-  Reader<BodyPoseTopic> pose_reader_;
+  std::unique_ptr<Reader<BodyPoseTopic>> pose_reader_;  // with status lines only
   Writer<PlantStateTopic> state_writer_;
   Writer<LatencyTopic> latency_writer_;
   // the PD loop's batch of arrived commands
