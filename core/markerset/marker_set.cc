@@ -8,6 +8,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 
 #include <yaml-cpp/yaml.h>
 
@@ -67,6 +68,17 @@ std::string Printable(const std::string& text) {
   return out;
 }
 
+/// Marker name -> marker index, built once as the parts are read: every later lookup of a name
+/// (shoulders, optional, weights, off, aliases) is then O(1), not a scan of all markers (which
+/// made a few-kilobyte file of a thousand markers take tens of milliseconds).
+using NameIndex = std::unordered_map<std::string, int>;
+
+/// The index of marker `name`, or -1.
+int Lookup(const NameIndex& index, const std::string& name) {
+  const auto it = index.find(name);
+  return it == index.end() ? -1 : it->second;
+}
+
 /// Builds messages "<source>: <field>: <text>".
 class Reporter {
  public:
@@ -108,7 +120,7 @@ std::string AllPartNames() {
   return Join(names);
 }
 
-void ParseParts(const YAML::Node& parts, const Reporter& report, MarkerSet& set) {
+void ParseParts(const YAML::Node& parts, const Reporter& report, MarkerSet& set, NameIndex& index) {
   if (!parts) report.Fail("parts", "missing (body part -> list of markers)");
   if (!parts.IsMap()) report.Fail("parts", "expected a map of body part -> list of markers");
   std::vector<std::string> part_field(kNumBodyParts);
@@ -125,9 +137,9 @@ void ParseParts(const YAML::Node& parts, const Reporter& report, MarkerSet& set)
     for (std::size_t i = 0; i < list.size(); ++i) {
       const std::string item_field = field + "[" + std::to_string(i) + "]";
       const std::string name = MarkerNameOrFail(list[i], report, item_field);
-      const auto found = std::find(set.markers.begin(), set.markers.end(), name);
-      if (found != set.markers.end()) {
-        const BodyPart other = set.marker_parts[found - set.markers.begin()];
+      const auto [found, inserted] = index.emplace(name, set.num_markers());
+      if (!inserted) {
+        const BodyPart other = set.marker_parts[found->second];
         if (other == *part) report.Fail(item_field, "marker '" + name + "' listed twice");
         report.Fail(item_field, "marker '" + name + "' is already in parts." +
                                     std::string(BodyPartName(other)));
@@ -154,7 +166,8 @@ void ParseParts(const YAML::Node& parts, const Reporter& report, MarkerSet& set)
   }
 }
 
-void ParseShoulders(const YAML::Node& shoulders, const Reporter& report, MarkerSet& set) {
+void ParseShoulders(const YAML::Node& shoulders, const Reporter& report, MarkerSet& set,
+                    const NameIndex& index) {
   if (!shoulders) {
     report.Fail("shoulders", "missing: the left and right shoulder markers of Eq. 4-6 "
                              "(shoulders: {left: NAME, right: NAME})");
@@ -175,17 +188,16 @@ void ParseShoulders(const YAML::Node& shoulders, const Reporter& report, MarkerS
     const YAML::Node node = shoulders[keys[s]];
     if (!node) report.Fail(field, "missing");
     const std::string name = MarkerNameOrFail(node, report, field);
-    const auto found = std::find(set.markers.begin(), set.markers.end(), name);
-    if (found == set.markers.end()) {
+    const int m = Lookup(index, name);
+    if (m < 0) {
       report.Fail(field, "'" + name + "' is not a marker of the set (list it under parts.torso)");
     }
-    const int index = static_cast<int>(found - set.markers.begin());
-    if (set.marker_parts[index] != BodyPart::kTorso) {
-      const std::string part(BodyPartName(set.marker_parts[index]));
+    if (set.marker_parts[m] != BodyPart::kTorso) {
+      const std::string part(BodyPartName(set.marker_parts[m]));
       report.Fail(field, "'" + name + "' is on " + part +
                              ", but the shoulder markers of Eq. 4-6 must be on the torso");
     }
-    *slots[s] = index;
+    *slots[s] = m;
   }
   if (set.left_shoulder == set.right_shoulder) {
     report.Fail("shoulders", "left and right are the same marker '" +
@@ -193,38 +205,34 @@ void ParseShoulders(const YAML::Node& shoulders, const Reporter& report, MarkerS
   }
 }
 
-void ParseAliases(const YAML::Node& aliases, const Reporter& report, MarkerSet& set) {
+void ParseAliases(const YAML::Node& aliases, const Reporter& report, MarkerSet& set,
+                  const NameIndex& index) {
   if (!aliases) return;
   if (!aliases.IsMap()) report.Fail("aliases", "expected a map of other spelling -> marker name");
+  std::set<std::string> labels;
   for (const auto& entry : aliases) {
     const std::string label = MarkerNameOrFail(entry.first, report, "aliases");
     const std::string field = "aliases." + label;
     const std::string target = MarkerNameOrFail(entry.second, report, field);
-    if (std::find(set.markers.begin(), set.markers.end(), label) != set.markers.end()) {
-      report.Fail(field, "'" + label + "' is itself a marker of the set");
-    }
-    if (std::find(set.markers.begin(), set.markers.end(), target) == set.markers.end()) {
-      report.Fail(field, "target '" + target + "' is not a marker of the set");
-    }
-    for (const MarkerAlias& a : set.aliases) {
-      if (a.label == label) report.Fail(field, "alias listed twice");
-    }
+    if (Lookup(index, label) >= 0) report.Fail(field, "'" + label + "' is itself a marker of the set");
+    if (Lookup(index, target) < 0) report.Fail(field, "target '" + target + "' is not a marker of the set");
+    if (!labels.insert(label).second) report.Fail(field, "alias listed twice");
     set.aliases.push_back({label, target});
   }
 }
 
-void ParseOptional(const YAML::Node& optional, const Reporter& report, MarkerSet& set) {
+void ParseOptional(const YAML::Node& optional, const Reporter& report, MarkerSet& set,
+                   const NameIndex& index) {
   set.optional.assign(set.num_markers(), false);
   if (!optional) return;
   if (!optional.IsSequence()) report.Fail("optional", "expected a list of marker names");
   for (std::size_t i = 0; i < optional.size(); ++i) {
     const std::string field = "optional[" + std::to_string(i) + "]";
     const std::string name = MarkerNameOrFail(optional[i], report, field);
-    const auto found = std::find(set.markers.begin(), set.markers.end(), name);
-    if (found == set.markers.end()) report.Fail(field, "'" + name + "' is not a marker of the set");
-    const auto index = found - set.markers.begin();
-    if (set.optional[index]) report.Fail(field, "marker '" + name + "' listed twice");
-    set.optional[index] = true;
+    const int m = Lookup(index, name);
+    if (m < 0) report.Fail(field, "'" + name + "' is not a marker of the set");
+    if (set.optional[m]) report.Fail(field, "marker '" + name + "' listed twice");
+    set.optional[m] = true;
   }
 }
 
@@ -236,7 +244,8 @@ std::optional<double> ParseWeight(std::string_view text) {
   return w;
 }
 
-void ParseWeights(const YAML::Node& weights, const Reporter& report, MarkerSet& set) {
+void ParseWeights(const YAML::Node& weights, const Reporter& report, MarkerSet& set,
+                  const NameIndex& index) {
   set.weight.assign(set.num_markers(), 1.0);
   if (!weights) return;
   if (!weights.IsMap()) report.Fail("weights", "expected a map of marker name -> weight");
@@ -244,31 +253,30 @@ void ParseWeights(const YAML::Node& weights, const Reporter& report, MarkerSet& 
   for (const auto& entry : weights) {
     const std::string name = MarkerNameOrFail(entry.first, report, "weights");
     const std::string field = "weights." + name;
-    const auto found = std::find(set.markers.begin(), set.markers.end(), name);
-    if (found == set.markers.end()) report.Fail(field, "'" + name + "' is not a marker of the set");
+    const int m = Lookup(index, name);
+    if (m < 0) report.Fail(field, "'" + name + "' is not a marker of the set");
     if (!seen.insert(name).second) report.Fail(field, "listed twice");
     const std::string value = ScalarOrFail(entry.second, report, field, "a weight");
     const std::optional<double> w = ParseWeight(value);
     if (!w) report.Fail(field, "weight '" + value + "' is not a number > 0 (switch a marker off with off: [NAME])");
-    set.weight[found - set.markers.begin()] = *w;
+    set.weight[m] = *w;
   }
 }
 
-void ParseOff(const YAML::Node& off, const Reporter& report, MarkerSet& set) {
+void ParseOff(const YAML::Node& off, const Reporter& report, MarkerSet& set, const NameIndex& index) {
   set.off.assign(set.num_markers(), false);
   if (!off) return;
   if (!off.IsSequence()) report.Fail("off", "expected a list of marker names");
   for (std::size_t i = 0; i < off.size(); ++i) {
     const std::string field = "off[" + std::to_string(i) + "]";
     const std::string name = MarkerNameOrFail(off[i], report, field);
-    const auto found = std::find(set.markers.begin(), set.markers.end(), name);
-    if (found == set.markers.end()) report.Fail(field, "'" + name + "' is not a marker of the set");
-    const int index = static_cast<int>(found - set.markers.begin());
-    if (set.off[index]) report.Fail(field, "marker '" + name + "' listed twice");
-    if (index == set.left_shoulder || index == set.right_shoulder) {
+    const int m = Lookup(index, name);
+    if (m < 0) report.Fail(field, "'" + name + "' is not a marker of the set");
+    if (set.off[m]) report.Fail(field, "marker '" + name + "' listed twice");
+    if (m == set.left_shoulder || m == set.right_shoulder) {
       report.Fail(field, "'" + name + "' is a shoulder marker: the body frame of Eq. 4-6 needs it");
     }
-    set.off[index] = true;
+    set.off[m] = true;
   }
 }
 
@@ -347,12 +355,13 @@ MarkerSet ParseMarkerSet(const std::string& yaml_text, const std::string& source
   if (root["description"]) {
     set.description = ScalarOrFail(root["description"], report, "description", "text");
   }
-  ParseParts(root["parts"], report, set);
-  ParseShoulders(root["shoulders"], report, set);
-  ParseOptional(root["optional"], report, set);
-  ParseWeights(root["weights"], report, set);
-  ParseOff(root["off"], report, set);
-  ParseAliases(root["aliases"], report, set);
+  NameIndex index;
+  ParseParts(root["parts"], report, set, index);
+  ParseShoulders(root["shoulders"], report, set, index);
+  ParseOptional(root["optional"], report, set, index);
+  ParseWeights(root["weights"], report, set, index);
+  ParseOff(root["off"], report, set, index);
+  ParseAliases(root["aliases"], report, set, index);
   ParseIgnore(root["ignore"], report, set);
   if (const YAML::Node node = root["strip_prefix"]) {
     const std::string value = ScalarOrFail(node, report, "strip_prefix", "true or false");
@@ -489,12 +498,27 @@ MarkerMapping MatchLabels(const MarkerSet& set, const std::vector<std::string>& 
   mapping.labels.resize(labels.size());
   const std::string set_name = "marker set '" + set.name + "' (" + set.source + ")";
 
+  // MarkerIndex of every name it knows, built once: a label is then found in O(1), not by a scan
+  // of markers and aliases per label (quadratic in a set of a thousand markers)
+  std::unordered_map<std::string_view, int> marker_of;
+  for (int m = 0; m < set.num_markers(); ++m) marker_of.emplace(set.markers[m], m);
+  for (const MarkerAlias& alias : set.aliases) {
+    if (marker_of.count(alias.label) != 0) continue;  // a marker, or an earlier alias, comes first
+    // what MarkerIndex(alias.marker) gives: a marker or an alias already entered, else the scan
+    const auto target = marker_of.find(alias.marker);
+    marker_of.emplace(alias.label, target != marker_of.end() ? target->second : set.MarkerIndex(alias.marker));
+  }
+  const auto marker_index = [&](std::string_view name) {
+    const auto it = marker_of.find(name);
+    return it == marker_of.end() ? -1 : it->second;
+  };
+
   // each label: a marker (directly or after its prefix), else ignored, else unmatched
   std::vector<std::string> unmatched;
   for (std::size_t c = 0; c < labels.size(); ++c) {
     const std::string label = Trim(labels[c]);
-    int marker = set.MarkerIndex(label);
-    if (marker < 0 && set.strip_prefix) marker = set.MarkerIndex(AfterPrefix(label));
+    int marker = marker_index(label);
+    if (marker < 0 && set.strip_prefix) marker = marker_index(AfterPrefix(label));
     LabelMatch& match = mapping.labels[c];
     if (marker >= 0) {
       match.marker = marker;

@@ -632,5 +632,46 @@ TEST(MarkerSetErrors, ControlCharactersOfNamesArePrintable) {
   EXPECT_NE(e.find("test.yaml: a\\x00b\\x01: unknown field"), std::string::npos) << e;
 }
 
+// A few kilobytes can list a thousand markers; every name lookup (parts, shoulders, optional,
+// weights, off, aliases, and each label of MatchLabels) goes through one index, so such a set
+// reads and matches like a small one, with the same answers.
+TEST(MarkerSetScale, AThousandMarkersAreParsedAndMatchedByName) {
+  std::vector<std::string> names;
+  for (int m = 0; m < 1000; ++m) names.push_back("M" + std::to_string(m));
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ",") + n;
+  const std::string yaml = "parts:\n  torso: [" + list + "]\nshoulders: {left: M0, right: M1}\n" +
+                           "optional: [M2]\nweights: {M3: 2}\noff: [M4]\naliases: {XY: M5, XZ: M5}\n";
+  const MarkerSet set = ParseMarkerSet(yaml, "many.yaml");
+  ASSERT_EQ(set.num_markers(), 1000);
+  EXPECT_EQ(set.markers[999], names[999]);
+  EXPECT_EQ(set.left_shoulder, 0);
+  EXPECT_EQ(set.right_shoulder, 1);
+  EXPECT_TRUE(set.optional[2]);
+  EXPECT_EQ(set.weight[3], 2.0);
+  EXPECT_TRUE(set.off[4]);
+  EXPECT_EQ(set.MarkerIndex("XZ"), 5);
+
+  // a second listing of a late marker is still found
+  EXPECT_NE(ErrorOf("parts:\n  torso: [" + list + "]\n  head: [" + names[998] + "]\n")
+                .find("test.yaml: parts.head[0]: marker '" + names[998] + "' is already in parts.torso"),
+            std::string::npos);
+
+  // every marker by its name and by a prefixed name (the second a duplicate), and an alias
+  std::vector<std::string> labels;
+  for (const std::string& n : names) labels.push_back("sub:" + n);
+  labels.push_back(names[500]);
+  labels.push_back("XY");
+  labels.push_back("nothing");
+  const MarkerMapping mapping = MatchLabels(set, labels);
+  ASSERT_EQ(mapping.marker_column.size(), 1000u);
+  for (int m = 0; m < 1000; ++m) EXPECT_EQ(mapping.marker_column[m], m) << names[m];
+  EXPECT_EQ(mapping.labels[1000].kind, LabelKind::kDuplicate);
+  EXPECT_EQ(mapping.labels[1000].marker, 500);
+  EXPECT_EQ(mapping.labels[1001].kind, LabelKind::kDuplicate);
+  EXPECT_EQ(mapping.labels[1001].marker, 5);
+  EXPECT_EQ(mapping.labels[1002].kind, LabelKind::kUnmatched);
+}
+
 }  // namespace
 }  // namespace mimic
