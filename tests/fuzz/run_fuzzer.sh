@@ -12,7 +12,8 @@
 #         markerset  the marker-set YAML loader (ParseMarkerSet, then MatchLabels)
 #         model      the performer-model and reference-pose YAML loaders
 #         all        each of them in turn
-# One line per target on stdout: "<target>: N executions in S s, clean" or "..., FINDING ...".
+# One line per target on stdout: "<target>: N executions in S s (C s of CPU, R per CPU second),
+# clean" or "..., FINDING ...".
 # The fuzzer runs under nice -n 19 (MIMIC_FUZZ_NICE), one process; ASan records 4 frames of each
 # allocation's stack (ASAN_OPTIONS overrides), the cost of the YAML targets being mostly allocation.
 #
@@ -63,7 +64,7 @@ fi
 log "compiler: $("$cxx" --version | head -n 1)"
 
 eigen="$(pkg-config --cflags eigen3 2> /dev/null || echo -I/usr/include/eigen3)"
-common=(-std=c++20 -g -O1 -fno-omit-frame-pointer -I"$root" $eigen
+common=(-std=c++20 -g -O2 -fno-omit-frame-pointer -I"$root" $eigen
         -DMIMIC_BUILD_SOURCE_DIR="\"$root\"" -DMIMIC_INSTALL_RESOURCE_DIR="\"/usr/share/mimic\"")
 c="$root/core"
 
@@ -110,12 +111,14 @@ run_target() {
   mkdir -p "$dir/corpus" "$dir/seeds" "$dir/seeds_shared" "$dir/artifacts"
 
   # build when a file of the target's (its tests/fuzz files, the folders of its sources) is newer
-  local deps=("$root/tests/fuzz/${name}_"* "$root/tests/fuzz/fuzz_check.h")
+  local deps=("$root/tests/fuzz/${name}_"* "$root/tests/fuzz/fuzz_check.h" "$root/tests/fuzz/coverage_ignorelist.txt"
+              "$root/tests/fuzz/run_fuzzer.sh")
   local s
   for s in "${sources[@]}"; do deps+=("$(dirname "$s")"); done
   if [ ! -x "$fuzzer" ] || [ ! -x "$seeder" ] || [ -n "$(find "${deps[@]}" -newer "$fuzzer" -print -quit)" ]; then
     log "building $fuzzer"
     "$cxx" "${common[@]}" -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+      -fsanitize-coverage-ignorelist="$root/tests/fuzz/coverage_ignorelist.txt" \
       "$root/tests/fuzz/${name}_fuzzer.cc" "${sources[@]}" "${libs[@]}" -o "$fuzzer"
     "$cxx" "${common[@]}" "$root/tests/fuzz/${name}_fuzz_seeds.cc" "${sources[@]}" "${extra_seed_sources[@]}" \
       "${libs[@]}" -o "$seeder"
@@ -141,20 +144,27 @@ run_target() {
   log "fuzzing $1 (${limit[*]})"
   start="$(date +%s)"
   set +e
-  ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:malloc_context_size=4}" UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}" \
+  # the CPU seconds the fuzzer got (user + system): on a shared machine under nice 19 they, not
+  # the wall-clock seconds, say how fast the target is
+  local TIMEFORMAT='%U %S'
+  { time ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:malloc_context_size=4}" UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}" \
     nice -n "${MIMIC_FUZZ_NICE:-19}" "$fuzzer" "$dir/corpus" "$dir/seeds" "$dir/seeds_shared" \
     "${dict[@]}" "${limit[@]}" -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
-    -print_final_stats=1 -artifact_prefix="$dir/artifacts/" > "$dir/fuzz.log" 2>&1
+    -print_final_stats=1 -artifact_prefix="$dir/artifacts/" > "$dir/fuzz.log" 2>&1; } 2> "$dir/cpu"
   status=$?
   set -e
   seconds=$(($(date +%s) - start))
+  cpu="$(awk '{ printf "%.0f", $1 + $2 }' "$dir/cpu" 2> /dev/null)"
   runs="$(grep -Eo 'stat::number_of_executed_units: *[0-9]+' "$dir/fuzz.log" | grep -Eo '[0-9]+$' | tail -n 1)"
   [ -n "$runs" ] || runs="$(grep -Eo 'Done [0-9]+ runs' "$dir/fuzz.log" | grep -Eo '[0-9]+' | tail -n 1)"
+  local rates="${runs:-?} executions in $seconds s (${cpu:-?} s of CPU"
+  [ -n "$runs" ] && [ "${cpu:-0}" -gt 0 ] && rates+=", $((runs / cpu)) per CPU second"
+  rates+=")"
   if [ "$status" -eq 0 ]; then
-    echo "$1: ${runs:-?} executions in $seconds s, clean (no crash, no sanitizer report)"
+    echo "$1: $rates, clean (no crash, no sanitizer report)"
     return 0
   fi
-  echo "$1: ${runs:-?} executions in $seconds s, FINDING (exit $status); log $dir/fuzz.log, inputs in $dir/artifacts/"
+  echo "$1: $rates, FINDING (exit $status); log $dir/fuzz.log, inputs in $dir/artifacts/"
   tail -n 40 "$dir/fuzz.log" >&2
   return 1
 }
