@@ -109,9 +109,11 @@ TEST(DdsRoundTrip, ReaderNoticesAWriterThatWentSilent) {
   }
   ASSERT_GT(reader.received(), 0u);
   const uint64_t missed_while_streaming = reader.deadlines_missed();
-  // then silence: the reader's deadline fires
+  // then silence: the reader's deadline fires, and the writer's (each on its own timer thread: wait
+  // for both)
   const int64_t deadline = MonotonicNs() + kReceiveTimeoutNs;
-  while (reader.deadlines_missed() == missed_while_streaming && MonotonicNs() < deadline) {
+  while ((reader.deadlines_missed() == missed_while_streaming || writer.deadlines_missed() == 0) &&
+         MonotonicNs() < deadline) {
     SleepUntilNs(MonotonicNs() + 10'000'000);
   }
   EXPECT_GT(reader.deadlines_missed(), missed_while_streaming);
