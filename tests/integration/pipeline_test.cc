@@ -538,8 +538,11 @@ TEST(Pipeline, PlaysAConcatenatedJointFileToThePlant) {
   EXPECT_GE(not_reached, drops.certain) << "poses counted as dropped reached the plant:\n" << drops.detail;
   EXPECT_LE(not_reached, drops.certain + drops.possible) << "poses neither reached nor counted:\n" << drops.detail;
   const std::string lim = LastLine(Read(nodes[1].log), "mimic-limiter: ");
+  // (and the poses after the limiter's last: the replayer's final poses, lost when it exits at once)
+  const uint64_t last_pose = After(lim, "last pose");
   const uint64_t counted_outside_transitions = Count(lim, "poses dropped") + Count(lim, "rejected") +
-                                               Count(lim, "out of order") + drops.possible;
+                                               Count(lim, "out of order") + drops.possible +
+                                               (published > last_pose + 1 ? published - 1 - last_pose : 0);
   EXPECT_LE(frames - file_frames_reached, counted_outside_transitions)
       << "of " << frames << " file frames (after a " << lead << "-pose lead-in)\n" << drops.detail;
   // DB followed the file: the plant posture against the frame it was applying
