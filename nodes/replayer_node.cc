@@ -26,9 +26,8 @@ void ReplayerNodeConfig::Validate() const {
 ReplayerNode::ReplayerNode(const ReplayerNodeConfig& config)
     : config_(config),
       realtime_error_(EnterRealtime(config.rt_priority)),
-      db_(KinematicModel::Db()),
       trial_(config.plays_joints() ? nullptr : std::make_unique<ReplayerCore>(config.trial)),
-      playback_(config.plays_joints() ? std::make_unique<JointPlaybackCore>(db_, config.joints) : nullptr),
+      playback_(config.plays_joints() ? std::make_unique<JointPlaybackCore>(KinematicModel::Db(), config.joints) : nullptr),
       participant_(config.node.dds),
       clock_responder_(participant_),
       status_(config.node.dds.name, config.node.status_period,

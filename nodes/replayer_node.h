@@ -62,7 +62,6 @@ class ReplayerNode {
 
   ReplayerNodeConfig config_;
   std::string realtime_error_;  // why the real-time policy was not entered ("" when it was or not asked)
-  KinematicModel db_;
   std::unique_ptr<ReplayerCore> trial_;          // the trial mode
   std::unique_ptr<JointPlaybackCore> playback_;  // the joint-file mode
   Participant participant_;
