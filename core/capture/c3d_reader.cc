@@ -14,12 +14,11 @@
 
 #include "core/capture/c3d_format.h"
 #include "core/capture/c3d_parameters.h"
+#include "core/timing/optotrak_timing.h"
 
 namespace mimic {
 namespace {
 
-/// NDI's BAD_FLOAT is -3.697314e28; anything below this counts as a marker not seen.
-constexpr double kNdiMissingBelow = -3.0e28;
 /// The largest frame number a 16-bit header word can hold; a header at it may be saturated.
 constexpr std::uint32_t kHeaderFrameLimit = 65535;
 /// Relative difference beyond which two copies of a value (header, parameter) disagree.
@@ -523,7 +522,7 @@ void C3dDecoder::ReadFrames() {
       if (is_float) {
         seen = ResidualWordSeen(codec_.F32(p + 12));
         for (int k = 0; k < 3; ++k) xyz[k] = codec_.F32(p + 4 * k);
-        if (seen && xyz.minCoeff() < kNdiMissingBelow) seen = false;
+        if (seen && xyz.minCoeff() < kNdiMissingBelow) seen = false;  // NDI's BAD_FLOAT
         xyz *= metres_per_unit_;
       } else {
         seen = codec_.I16(p + 6) >= 0;
