@@ -17,7 +17,9 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastrtps/attributes/LibrarySettingsAttributes.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include "nodes/clock.h"
 #include "nodes/peer_watch.h"
@@ -122,9 +124,15 @@ std::string LoadQosProfiles(const std::string& path) {
   std::lock_guard<std::mutex> lock(mutex);
   if (loaded.count(file)) return file;
   if (!std::ifstream(file)) throw DdsError(file + ": cannot open the QoS profiles file");
-  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+  auto* factory = DomainParticipantFactory::get_instance();
+  factory->load_profiles();  // Fast DDS's default profiles first, so that they cannot undo the setting below
+  if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
     throw DdsError(file + ": Fast DDS rejected the QoS profiles file (its log above says where)");
   }
+  // No intraprocess delivery (participant.h): after every file, which may set it
+  eprosima::fastrtps::LibrarySettingsAttributes library;
+  library.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
   loaded.insert(file);
   return file;
 }

@@ -30,6 +30,16 @@ std::string DefaultQosFile();
 /// Loads the QoS profiles file into Fast DDS (each path once per process) and returns the path
 /// loaded. An empty `path` means $MIMIC_QOS_FILE if set, else DefaultQosFile(). Throws DdsError
 /// naming the file when it is missing or Fast DDS rejects it.
+///
+/// It also turns Fast DDS's intraprocess delivery off for the process, whatever a file says:
+/// participants of one process then talk through their transport, as those of different processes
+/// do. With it on, Fast DDS 2.9 deadlocks in a process with several participants (only tests have
+/// more than one; a node loses nothing by it): each participant's event thread asserts its
+/// writers' liveliness holding its own discovery (PDP) mutex and hands the message straight to the
+/// other participant's liveliness reader, which waits for that participant's PDP mutex; two such
+/// threads wait for each other for ever, and the test hangs when it next deletes a writer or a
+/// reader (deleting its timers waits for the event thread to be idle: ~DataReaderImpl,
+/// ~DataWriterImpl -> ResourceEvent::unregister_timer). eProsima/Fast-DDS issue 6193.
 std::string LoadQosProfiles(const std::string& path = "");
 
 /// The participant profile of a transport: "shm" (one host) -> "mimic.loopback", or "mimic.shm"

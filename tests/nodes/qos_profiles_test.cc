@@ -1,6 +1,8 @@
 // nodes/qos/mimic_qos.xml: it loads, and every profile says what nodes/README.md promises.
+#include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -10,6 +12,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include "nodes/endpoint.h"
 #include "nodes/participant.h"
@@ -178,6 +181,41 @@ TEST(QosProfiles, LatencyIsReliableKeepLastNAndModelIsTransientLocal) {
   EXPECT_EQ(mr.durability().kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);
   EXPECT_EQ(mw.history().kind, dds::KEEP_LAST_HISTORY_QOS);
   EXPECT_EQ(mw.history().depth, 1);
+}
+
+// Intraprocess delivery is off (participant.h: LoadQosProfiles), whatever a profiles file says:
+// a sample written in this process reaches a reader of another participant of it through the
+// transport, on a receive thread, not inside the writer's call on the writing thread.
+TEST(QosProfiles, ParticipantsOfOneProcessTalkThroughTheirTransport) {
+  const std::string file = testing::TempDir() + "/intraprocess_qos.xml";
+  std::ofstream(file) << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+                      << "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n"
+                      << "  <library_settings><intraprocess_delivery>FULL</intraprocess_delivery></library_settings>\n"
+                      << "</dds>\n";
+  LoadQosProfiles(file);
+  std::remove(file.c_str());
+  EXPECT_EQ(eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings().intraprocess_delivery,
+            eprosima::fastrtps::INTRAPROCESS_OFF);
+
+  Participant sender({"shm", kDomain + 3, "", "qos-test-sender"});
+  Participant receiver({"shm", kDomain + 3, "", "qos-test-receiver"});
+  std::atomic<bool> got{false}, on_writing_thread{false};
+  const std::thread::id writing_thread = std::this_thread::get_id();
+  Reader<PlantStateTopic> reader(receiver, [&](const msg::PlantState&, int64_t) {
+    if (std::this_thread::get_id() == writing_thread) on_writing_thread = true;
+    got = true;
+  });
+  Writer<PlantStateTopic> writer(sender);
+  const int64_t deadline = MonotonicNs() + 10 * kNsPerSecond;
+  ASSERT_TRUE(writer.WaitForMatch(1, deadline));
+  // best effort: written until one arrives
+  msg::PlantState state;
+  while (!got && MonotonicNs() < deadline) {
+    writer.Write(state);
+    SleepUntilNs(MonotonicNs() + 10'000'000);
+  }
+  ASSERT_TRUE(got);
+  EXPECT_FALSE(on_writing_thread) << "delivered inside the write: intraprocess delivery is on";
 }
 
 TEST(QosProfiles, MissingOrBrokenFileIsAnErrorNamingIt) {
