@@ -108,6 +108,8 @@ void PlantNode::RunTick(const Tick& tick) {
   rejected_.store(c.rejected, std::memory_order_relaxed);
   foreign_.store(c.foreign, std::memory_order_relaxed);
   invalid_.store(c.invalid, std::memory_order_relaxed);
+  stale_.store(c.stale, std::memory_order_relaxed);
+  last_seq_.store(core_.last_command_seq(), std::memory_order_relaxed);
   writers_.store(c.writers, std::memory_order_relaxed);
 }
 

@@ -75,7 +75,17 @@ class PlantNode {
   uint64_t commands_rejected() const { return rejected_.load(); }
   /// Commands from a writer other than the one followed.
   uint64_t commands_foreign() const { return foreign_.load(); }
+  /// Commands with bad values (PlantCounters::invalid).
+  uint64_t commands_invalid() const { return invalid_.load(); }
+  /// The followed writer's duplicates and older numbers (PlantCounters::stale).
+  uint64_t commands_stale() const { return stale_.load(); }
+  /// Gaps in the followed writer's JointCommand.seq (PlantCounters::lost).
+  uint64_t commands_lost() const { return lost_.load(); }
+  /// JointCommand.seq of the newest command taken (0 before any).
+  uint64_t last_command_seq() const { return last_seq_.load(); }
   const Reader<JointCommandTopic>& command_reader() const { return command_reader_; }
+  const Writer<LatencyTopic>& latency_writer() const { return latency_writer_; }
+  const Writer<PlantStateTopic>& state_writer() const { return state_writer_; }
 
  private:
   void RunTick(const Tick& tick);
@@ -102,7 +112,7 @@ class PlantNode {
   // counters shared with the publishing thread
   std::atomic<int64_t> ticks_{0}, missed_{0};
   std::atomic<uint64_t> received_{0}, lost_{0}, clamped_{0}, rejected_{0}, records_{0};
-  std::atomic<uint64_t> foreign_{0}, invalid_{0}, writers_{0};
+  std::atomic<uint64_t> foreign_{0}, invalid_{0}, stale_{0}, writers_{0}, last_seq_{0};
   std::atomic<bool> publishing_{true};
   std::thread publisher_;
 };

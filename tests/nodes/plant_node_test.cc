@@ -2,6 +2,7 @@
 // tracking command applied out, every stage stamp in order, torques inside DB's effort limits.
 #include "nodes/plant_node.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <set>
@@ -35,31 +36,26 @@ TEST(PlantNode, AppliesCommandsAndRecordsTheirLatency) {
   Reader<PlantStateTopic> state_reader(test, [&](const msg::PlantState& s, int64_t) { states->Push(s); });
   Writer<JointCommandTopic> commands(test);
   std::thread run([&] { node.Run(); });
+  // both sides of each match (discovery is not symmetric: a writer sends nothing to a reader it
+  // has not matched yet, and a volatile writer never sends it what it wrote before)
   ASSERT_TRUE(commands.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
+  ASSERT_TRUE(node.command_reader().WaitForMatch(1, MonotonicNs() + kTimeoutNs));
   ASSERT_TRUE(record_reader.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
+  ASSERT_TRUE(node.latency_writer().WaitForMatch(1, MonotonicNs() + kTimeoutNs));
   ASSERT_TRUE(state_reader.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
 
-  // two seconds of a smooth motion of the arms and the waist, then held commands
-  const int shoulder = db.JointIndex("l_shoulder_abd"), elbow = db.JointIndex("r_elbow");
-  const int waist = db.JointIndex("waist_yaw");
-  std::set<uint64_t> tracking_seqs, held_seqs;
+  // the plant's first command (its numbering starts there: gaps after it are counted lost), sent
+  // again only if best effort lost it; a late copy would be a duplicate (stale)
   msg::JointCommand c;
   c.num_joints(static_cast<uint32_t>(n));
   c.period_ns(kPeriodNs);
-  uint64_t seq = 0;
-  for (int k = 0; k < 240 + 20; ++k, ++seq) {
-    const double t = k * kPeriodNs * 1e-9;
-    const bool tracking = k < 240;
-    if (tracking) {
-      c.position()[shoulder] = 0.6 * (1 - std::cos(2.0 * t));
-      c.position()[elbow] = 0.5 * (1 - std::cos(3.0 * t));
-      c.position()[waist] = 0.2 * std::sin(1.5 * t);
-    }
+  int copies = 0;
+  auto send = [&](uint64_t seq, bool tracking) {
+    const int64_t now = MonotonicNs();
     c.seq(seq);
     c.source_seq(seq + 7);
     c.pose_seq(seq + 3);
     c.status(tracking ? msg::COMMAND_TRACKING : msg::COMMAND_HOLDING);
-    const int64_t now = MonotonicNs();
     msg::StageStamps s;
     if (tracking) {
       s.capture_ns(now - 1'000'000);
@@ -70,10 +66,42 @@ TEST(PlantNode, AppliesCommandsAndRecordsTheirLatency) {
     s.limiter_done_ns(now);
     c.stamps(s);
     commands.Write(c);
-    (tracking ? tracking_seqs : held_seqs).insert(seq);
-    SleepUntilNs(now + kPeriodNs);
+    return now;
+  };
+  for (const int64_t deadline = MonotonicNs() + kTimeoutNs; node.commands_received() < 1 && MonotonicNs() < deadline;) {
+    const int64_t sent = send(0, false);
+    ++copies;
+    while (node.commands_received() < 1 && MonotonicNs() < std::min(deadline, sent + kNsPerSecond)) {
+      SleepUntilNs(MonotonicNs() + 1'000'000);
+    }
   }
-  SleepUntilNs(MonotonicNs() + 200'000'000);
+  ASSERT_GE(node.commands_received(), 1u);
+
+  // two seconds of a smooth motion of the arms and the waist, then held commands until the plant
+  // has taken the last one written (a newer one follows when best effort lost it)
+  const int shoulder = db.JointIndex("l_shoulder_abd"), elbow = db.JointIndex("r_elbow");
+  const int waist = db.JointIndex("waist_yaw");
+  constexpr uint64_t kTracking = 240, kHeld = 50;  // 0.4 s held: settled
+  std::set<uint64_t> tracking_seqs;
+  uint64_t seq = 1;
+  for (uint64_t k = 0; k < kTracking + kHeld; ++k, ++seq) {
+    const double t = static_cast<double>(k) * kPeriodNs * 1e-9;
+    const bool tracking = k < kTracking;
+    if (tracking) {
+      c.position()[shoulder] = 0.6 * (1 - std::cos(2.0 * t));
+      c.position()[elbow] = 0.5 * (1 - std::cos(3.0 * t));
+      c.position()[waist] = 0.2 * std::sin(1.5 * t);
+      tracking_seqs.insert(seq);
+    }
+    SleepUntilNs(send(seq, tracking) + kPeriodNs);
+  }
+  uint64_t last = seq - 1;
+  for (const int64_t deadline = MonotonicNs() + kTimeoutNs; node.last_command_seq() != last && MonotonicNs() < deadline;) {
+    const int64_t due = MonotonicNs() + 20 * kPeriodNs;
+    while (node.last_command_seq() != last && MonotonicNs() < due) SleepUntilNs(MonotonicNs() + 1'000'000);
+    if (node.last_command_seq() != last) send(last = seq++, false);
+  }
+  ASSERT_EQ(node.last_command_seq(), last);
   RequestStop();
   run.join();
   ClearStopRequest();
@@ -83,7 +111,15 @@ TEST(PlantNode, AppliesCommandsAndRecordsTheirLatency) {
     SleepUntilNs(MonotonicNs() + 10'000'000);
   }
 
-  // a latency record for (nearly) every tracking command, none for the held ones
+  // every command written reached the plant or is counted lost (a gap in its numbers); only the
+  // first command's extra copies, if any came, are duplicates
+  const uint64_t written = last + 1;
+  EXPECT_EQ(node.commands_rejected(), node.commands_stale());
+  EXPECT_LE(node.commands_stale(), static_cast<uint64_t>(copies - 1));
+  EXPECT_EQ(node.commands_received() - node.commands_stale() + node.commands_lost(), written)
+      << node.Summary();
+
+  // one latency record per tracking command that reached the plant, none for the held ones
   size_t count = 0, superseded = 0;
   std::set<uint64_t> recorded;
   while (const msg::LatencyRecord* r = records->Front()) {
@@ -104,9 +140,13 @@ TEST(PlantNode, AppliesCommandsAndRecordsTheirLatency) {
     records->Pop();
   }
   EXPECT_EQ(recorded.size(), count);  // one record per command
-  EXPECT_GE(count, tracking_seqs.size() * 95 / 100);
   EXPECT_EQ(node.latency_records(), count);
-  EXPECT_GE(node.commands_received(), (tracking_seqs.size() + held_seqs.size()) * 95 / 100);
+  // the tracking commands without a record are among those lost, and every command taken beyond
+  // the recorded ones is a held one
+  EXPECT_LE(tracking_seqs.size() - count, node.commands_lost()) << node.Summary();
+  EXPECT_LE(node.commands_received() - node.commands_stale() - count, written - tracking_seqs.size())
+      << node.Summary();
+  EXPECT_GT(count, 0u);
 
   // the states: torques inside the effort limits, the reference followed
   size_t n_states = 0;
@@ -151,9 +191,12 @@ TEST(PlantNode, RejectsAndCountsAForeignWritersCommands) {
   auto states = std::make_unique<HandoverQueue<msg::PlantState, 4096>>();
   Reader<PlantStateTopic> state_reader(limiter, [&](const msg::PlantState& s, int64_t) { states->Push(s); });
   std::thread run([&] { node.Run(); });
+  // both sides of each match (the first test)
   ASSERT_TRUE(commands.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
   ASSERT_TRUE(foreign.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
+  ASSERT_TRUE(node.command_reader().WaitForMatch(2, MonotonicNs() + kTimeoutNs));
   ASSERT_TRUE(state_reader.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
+  ASSERT_TRUE(node.state_writer().WaitForMatch(1, MonotonicNs() + kTimeoutNs));
 
   const int elbow = db.JointIndex("r_elbow");
   auto command = [&](uint64_t seq, double q) {
@@ -166,34 +209,59 @@ TEST(PlantNode, RejectsAndCountsAForeignWritersCommands) {
     c.stamps().capture_ns(MonotonicNs());
     return c;
   };
-  // the limiter first, until the plant has its command
-  commands.Write(command(0, 0.2));
+  // the limiter first, until the plant has its command (sent again only if best effort lost it;
+  // a late copy would be a duplicate: stale)
+  int copies = 0;
   for (const int64_t deadline = MonotonicNs() + kTimeoutNs; node.commands_received() < 1 && MonotonicNs() < deadline;) {
-    SleepUntilNs(MonotonicNs() + 1'000'000);
+    commands.Write(command(0, 0.2));
+    ++copies;
+    const int64_t due = std::min(deadline, MonotonicNs() + kNsPerSecond);
+    while (node.commands_received() < 1 && MonotonicNs() < due) SleepUntilNs(MonotonicNs() + 1'000'000);
   }
   ASSERT_EQ(node.commands_received(), 1u);
-  constexpr int kCommands = 240;
-  for (int k = 1; k < kCommands; ++k) {
-    commands.Write(command(k, 0.2));
-    msg::JointCommand f = command(1'000'000'000ull + k, k % 3 == 0 ? std::nan("") : k % 3 == 1 ? 1e9 : 1.5);
+  // then both, until the plant has taken the limiter's last command (a newer one follows when best
+  // effort lost it) and made its latency record
+  constexpr uint64_t kCommands = 240;
+  uint64_t seq = 1, foreign_written = 0;
+  for (; seq < kCommands; ++seq) {
+    commands.Write(command(seq, 0.2));
+    msg::JointCommand f = command(1'000'000'000ull + seq, seq % 3 == 0 ? std::nan("") : seq % 3 == 1 ? 1e9 : 1.5);
     foreign.Write(f);
+    ++foreign_written;
     SleepUntilNs(MonotonicNs() + kPeriodNs);
   }
-  SleepUntilNs(MonotonicNs() + 200'000'000);
+  uint64_t last = seq - 1;
+  for (const int64_t deadline = MonotonicNs() + kTimeoutNs; node.last_command_seq() != last && MonotonicNs() < deadline;) {
+    const int64_t due = MonotonicNs() + 20 * kPeriodNs;
+    while (node.last_command_seq() != last && MonotonicNs() < due) SleepUntilNs(MonotonicNs() + 1'000'000);
+    if (node.last_command_seq() != last) commands.Write(command(last = seq++, 0.2));
+  }
+  ASSERT_EQ(node.last_command_seq(), last);
+  auto taken = [&] { return node.commands_received() - node.commands_rejected(); };  // the limiter's applied
+  for (const int64_t deadline = MonotonicNs() + kTimeoutNs; node.latency_records() < taken() && MonotonicNs() < deadline;) {
+    SleepUntilNs(MonotonicNs() + 1'000'000);
+  }
   RequestStop();
   run.join();
   ClearStopRequest();
 
-  EXPECT_GE(node.commands_foreign(), static_cast<uint64_t>(kCommands) * 9 / 10);
-  EXPECT_EQ(node.commands_rejected(), node.commands_foreign());
-  EXPECT_GE(node.commands_received(), static_cast<uint64_t>(kCommands) * 19 / 10);
-  EXPECT_GE(node.latency_records(), static_cast<uint64_t>(kCommands) * 9 / 10);  // the limiter's
+  // every command that reached the plant is the limiter's and taken, or rejected: the outsider's as
+  // foreign, only the first command's extra copies (if any came) as stale, none as invalid
+  EXPECT_GT(node.commands_foreign(), 0u);
+  EXPECT_LE(node.commands_foreign(), foreign_written);
+  EXPECT_EQ(node.commands_invalid(), 0u);
+  EXPECT_LE(node.commands_stale(), static_cast<uint64_t>(copies - 1));
+  EXPECT_EQ(node.commands_rejected(), node.commands_foreign() + node.commands_stale());
+  // every command of the limiter reached the plant or is counted lost (a gap in its numbers); the
+  // foreign numbers (10^9 on) count for nothing
+  EXPECT_EQ(taken() + node.commands_lost(), last + 1) << node.Summary();
+  EXPECT_EQ(node.latency_records(), taken()) << node.Summary();  // all tracking
   const std::string summary = node.Summary();
   EXPECT_NE(summary.find(std::to_string(node.commands_foreign()) + " foreign"), std::string::npos) << summary;
   size_t n_states = 0;
   uint64_t last_rejected = 0;
   while (const msg::PlantState* s = states->Front()) {
-    ASSERT_LT(s->command_seq(), static_cast<uint64_t>(kCommands));
+    ASSERT_LE(s->command_seq(), last);
     ASSERT_TRUE(std::isfinite(s->reference()[elbow]));
     ASSERT_LE(s->reference()[elbow], 0.2 + 0.01);  // the playout's overshoot of a step (5 %), not 1.5
     last_rejected = s->commands_rejected();
@@ -202,8 +270,6 @@ TEST(PlantNode, RejectsAndCountsAForeignWritersCommands) {
   }
   EXPECT_GT(n_states, 100u);
   EXPECT_GT(last_rejected, 0u);
-  // lost: only what best effort loses on the way, never the foreign numbers' distance
-  EXPECT_LT(std::stoull(summary.substr(summary.find("commands (") + 10)), 20u) << summary;
 }
 
 }  // namespace
