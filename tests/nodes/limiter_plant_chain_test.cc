@@ -59,6 +59,8 @@ TEST(LimiterPlantChain, PosesToLatencyRecords) {
   ASSERT_TRUE(poses.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
   ASSERT_TRUE(plant.command_reader().WaitForMatch(1, MonotonicNs() + kTimeoutNs));
   ASSERT_TRUE(record_reader.WaitForMatch(1, MonotonicNs() + kTimeoutNs));
+  // and the plant's side: a volatile writer never sends a reader what it wrote before matching it
+  ASSERT_TRUE(plant.latency_writer().WaitForMatch(1, MonotonicNs() + kTimeoutNs));
 
   // 3 s of a smooth motion of every mocap joint, on absolute deadlines
   const int64_t period_ns = static_cast<int64_t>(1e9 / kRate);
