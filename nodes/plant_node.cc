@@ -47,7 +47,7 @@ PlantNode::PlantNode(const KinematicModel& db, const PlantNodeConfig& config)
     c.window = config_.node.status_period;
     c.bucket = config_.node.status_period / 5;
     fidelity_ = std::make_unique<FidelityFeed>(MocapJoints(db), db.num_joints(), c);
-    pose_reader_ = std::make_unique<Reader<BodyPoseTopic>>(
+    pose_reader_ = std::make_unique<ObserverReader<BodyPoseTopic>>(
         participant_, [this](const msg::BodyPose& p, int64_t) { poses_in_.Push(p); });
   }
   core_.set_exclusive_ownership(command_reader_.get()->get_qos().ownership().kind ==

@@ -31,6 +31,7 @@
 #include "nodes/fidelity_feed.h"
 #include "nodes/handover_queue.h"
 #include "nodes/node_options.h"
+#include "nodes/observer_reader.h"
 #include "nodes/plant_core.h"
 #include "nodes/status.h"
 #include "nodes/topics.h"
@@ -94,7 +95,7 @@ class PlantNode {
   Participant participant_;
   ClockResponder clock_responder_;  // the dashboard's clock round trips (clock_responder.h)
   Reader<JointCommandTopic> command_reader_;
-  std::unique_ptr<Reader<BodyPoseTopic>> pose_reader_;  // with status lines only
+  std::unique_ptr<ObserverReader<BodyPoseTopic>> pose_reader_;  // with status lines only; either ownership
   Writer<PlantStateTopic> state_writer_;
   Writer<LatencyTopic> latency_writer_;
   // the PD loop's batch of arrived commands

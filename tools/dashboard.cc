@@ -21,6 +21,7 @@
 #include "nodes/clock_responder.h"
 #include "nodes/endpoint.h"
 #include "nodes/flags.h"
+#include "nodes/observer_reader.h"
 #include "nodes/participant.h"
 #include "nodes/stop_signal.h"
 #include "nodes/topics.h"
@@ -157,7 +158,9 @@ int Run(const DashboardConfig& config) {
   mt::DashboardModel model(config.window_s, std::move(joint_names), mn::MonotonicNs(), std::move(mocap));
   mn::Participant participant(config.dds);
   mn::Reader<mn::MarkersTopic> markers(participant, [&](const auto& m, int64_t rx) { model.OnMarkers(m, rx); });
-  mn::Reader<mn::BodyPoseTopic> poses(participant, [&](const auto& m, int64_t rx) { model.OnBodyPose(m, rx); });
+  // body poses of either ownership (a hot standby writes them exclusive: observer_reader.h)
+  mn::ObserverReader<mn::BodyPoseTopic> poses(participant,
+                                              [&](const auto& m, int64_t rx) { model.OnBodyPose(m, rx); });
   mn::Reader<mn::JointCommandTopic> commands(participant,
                                              [&](const auto& m, int64_t rx) { model.OnJointCommand(m, rx); });
   mn::Reader<mn::PlantStateTopic> plant(participant, [&](const auto& m, int64_t rx) { model.OnPlantState(m, rx); });

@@ -40,8 +40,9 @@
 #                       ik-standby.log) solves every frame too; both write mimic/body_pose with
 #                       exclusive ownership (strengths 2 and 1) and the limiter follows the stronger
 #                       live one, so killing the ik hands over within about 30 ms (its deadline).
-#                       Subscribers of body_pose with shared ownership (the dashboard, mimic-record)
-#                       do not match exclusive writers and see no poses in this mode
+#                       mimic's observers of body_pose (the dashboard, mimic-record, the plant's
+#                       fidelity) read either ownership; another subscriber must ask for EXCLUSIVE
+#                       ownership to see the poses in this mode (shared readers match no exclusive writer)
 #   --secure [DIR]      DDS Security (authentication, access control, encryption): every node (and
 #                       the dashboard) loads its certificate and permissions from DIR, made there by
 #                       tools/security/make_certs.sh if absent (default <build dir>/security); a set

@@ -13,6 +13,7 @@
 #include "nodes/clock.h"
 #include "nodes/endpoint.h"
 #include "nodes/flags.h"
+#include "nodes/observer_reader.h"
 #include "nodes/participant.h"
 #include "nodes/stop_signal.h"
 #include "tools/record_format.h"
@@ -86,7 +87,8 @@ class TopicChannel : public Channel {
   std::string name_;
   mt::CdrCodec<T> codec_;
   std::atomic<uint64_t> recorded_{0};
-  mn::Reader<T> reader_;  // last: its handler uses the members above
+  // last: its handler uses the members above; either ownership (a hot standby's poses are exclusive)
+  mn::ObserverReader<T> reader_;
 };
 
 std::string HostName() {

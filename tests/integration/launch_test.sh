@@ -9,7 +9,8 @@
 #      unknown role, --standby without the ik;
 #   5. --standby: two iks of strengths 2 and 1; while the primary is frozen (SIGSTOP: alive to the
 #      launcher, silent on DDS) the limiter goes on at the frame rate on the standby's poses, and
-#      the primary takes over again when it resumes; the run ends with status 0.
+#      the primary takes over again when it resumes; the plant, an observer of body_pose, reads the
+#      exclusive poses (its status lines give fidelity); the run ends with status 0.
 #
 #   launch_test.sh BUILD_DIR DOMAIN
 set -uo pipefail
@@ -128,11 +129,14 @@ for r in $rates; do
   awk -v r="$r" 'BEGIN { exit !(r > 50) }' ||
     { grep "^mimic-limiter:" "$work/standby/limiter.log" | tail -8; fail "the limiter ran at $r Hz on the standby (expected the frame rate, 95.8 Hz)"; }
 done
+# observers of body_pose see the exclusive stream too: the plant's status lines give its fidelity
+grep -q "^mimic-plant: .*fidelity lag 0 RMS" "$work/standby/plant.log" ||
+  { grep "^mimic-plant:" "$work/standby/plant.log" | tail -4; fail "the plant saw no body pose of the exclusive iks (no fidelity in its status)"; }
 kill -TERM "$launcher"  # (a background job of a script ignores SIGINT)
 timeout 30 tail --pid="$launcher" -f /dev/null || fail "the launcher did not stop within 30 s of SIGTERM"
 wait "$launcher"
 rc=$?
 [ $rc -eq 0 ] || { cat "$work/standby.out"; fail "launch --standby exited $rc"; }
 grep -q "restarted" "$work/standby.out" && { cat "$work/standby.out"; fail "a node was restarted (none died)"; }
-echo "ok: --standby: the limiter went on at $(echo $rates) Hz on the standby's poses while the primary was frozen"
+echo "ok: --standby: the limiter went on at $(echo $rates) Hz on the standby's poses while the primary was frozen; the plant read the poses"
 echo "PASS"
