@@ -264,6 +264,15 @@ int main(int argc, char** argv) {
       }
       std::printf(s.flip_frames.size() > 20 ? " ...\n" : "\n");
     }
+    // each flip's joints, its largest step and the root's turn (the torso's estimate turning while
+    // the joints turn back against it shows as a turn of the root)
+    for (size_t k = 0; k < s.flip_frames.size() && k < 20; ++k) {
+      const mimic::IkResult& r = c.frames[s.flip_frames[k]];
+      std::printf("    frame %d (%s): %s; largest step %.1f deg, the root turned %.1f deg\n",
+                  trial.first_frame + s.flip_frames[k], r.status == mimic::IkStatus::kReinitialised ? "re-initialised" : "warm",
+                  mimic::FlippedJointNames(model.kinematics, r.flipped).c_str(), s.flip_largest_steps[k] * 180.0 / M_PI,
+                  s.flip_root_turns[k] * 180.0 / M_PI);
+    }
     std::printf("wrote %s\n", out.c_str());
     if (!report.empty()) {
       std::filesystem::create_directories(report);

@@ -7,6 +7,9 @@
 #include <fstream>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
+
+#include "core/kinematics/twist.h"
 #include "core/timing/percentile.h"
 
 namespace mimic {
@@ -92,6 +95,7 @@ ConvertSummary Summarise(const ConvertedTrial& c, const KinematicModel& model, I
   std::vector<double> residual, rms, iterations, solve;
   double sum_squares = 0.0;
   long markers = 0;
+  const IkResult* previous_solved = nullptr;  // the frame the flip detector compared with
   for (const IkResult& r : c.frames) {
     ++s.frames;
     s.jumps += r.jumped != 0;
@@ -99,7 +103,18 @@ ConvertSummary Summarise(const ConvertedTrial& c, const KinematicModel& model, I
       ++s.flips;
       s.flips_reinitialised += r.status == IkStatus::kReinitialised;
       s.flip_frames.push_back(s.frames - 1);
+      double largest = 0.0, turn = 0.0;
+      if (previous_solved != nullptr) {
+        for (int j = 0; j < model.num_joints(); ++j) {
+          if ((r.flipped >> j) & 1u) largest = std::max(largest, std::abs(r.theta[j] - previous_solved->theta[j]));
+        }
+        const Eigen::Matrix3d R_step = RotationFromVector(r.r_world_B) * RotationFromVector(previous_solved->r_world_B).transpose();
+        turn = Eigen::AngleAxisd(R_step).angle();
+      }
+      s.flip_largest_steps.push_back(largest);
+      s.flip_root_turns.push_back(turn);
     }
+    if (r.status == IkStatus::kOk || r.status == IkStatus::kReinitialised) previous_solved = &r;
     for (int j = 0; j < model.num_joints(); ++j) {
       s.jumps_per_joint[j] += (r.jumped >> j) & 1u;
       s.flips_per_joint[j] += (r.flipped >> j) & 1u;

@@ -47,6 +47,10 @@ struct ConvertSummary {
   int jumps = 0, flips = 0, flips_reinitialised = 0;
   std::vector<int> jumps_per_joint, flips_per_joint;  ///< (num_joints) frames per joint
   std::vector<int> flip_frames;                       ///< trial frame indices (0-based) of the flips
+  /// Per flip (parallel to flip_frames): the largest step of a flipped joint (rad), and how far the
+  /// root (body frame B, the torso) turned in the world between the two frames (rad). A flip with a
+  /// turn of the root is the torso's estimate turning while its joints turn back against it.
+  std::vector<double> flip_largest_steps, flip_root_turns;
 };
 ConvertSummary Summarise(const ConvertedTrial& converted, const KinematicModel& model, IkBounds bounds);
 

@@ -1,5 +1,5 @@
 // convert's summary figures: per-frame RMS percentiles, per-marker residuals, a run whose every
-// frame failed.
+// frame failed, each flip's largest step and the root's turn.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -28,6 +28,33 @@ TEST(ConvertSummary, EveryFrameFailedGivesNoResidualFigures) {
   EXPECT_TRUE(std::isnan(s.rms_p95));
   EXPECT_TRUE(std::isnan(s.rms_max));
   EXPECT_TRUE(std::isnan(s.rms_pooled));
+}
+
+TEST(ConvertSummary, AFlipGivesItsLargestStepAndTheRootsTurn) {
+  // solved, held (not compared with), solved with a flip of the left shoulder while the root
+  // turned 0.1 rad about z; the turn is measured on SO(3), across the wrap of the rotation vector
+  const KinematicModel db = KinematicModel::Db();
+  const int flex = db.JointIndex("l_shoulder_flex"), rot = db.JointIndex("l_shoulder_rot");
+  ConvertedTrial c;
+  c.frames.resize(3);
+  for (IkResult& r : c.frames) {
+    r.status = IkStatus::kOk;
+    r.theta.setZero(db.num_joints());
+    r.r_world_B = Eigen::Vector3d(0.0, 0.0, M_PI - 0.04);
+  }
+  c.frames[1].status = IkStatus::kHeld;
+  c.frames[1].r_world_B.setZero();  // a held frame is not the flip's previous frame
+  c.frames[2].r_world_B = Eigen::Vector3d(0.0, 0.0, -(M_PI - 0.06));  // the same axis, 0.1 rad on
+  c.frames[2].theta[flex] = 0.3;
+  c.frames[2].theta[rot] = -0.4;
+  c.frames[2].flipped = c.frames[2].jumped = (JointMask{1} << flex) | (JointMask{1} << rot);
+  const ConvertSummary s = Summarise(c, db, IkBounds::kHuman);
+  ASSERT_EQ(s.flips, 1);
+  ASSERT_EQ(s.flip_frames, std::vector<int>{2});
+  ASSERT_EQ(s.flip_largest_steps.size(), 1u);
+  ASSERT_EQ(s.flip_root_turns.size(), 1u);
+  EXPECT_NEAR(s.flip_largest_steps[0], 0.4, 1e-12);
+  EXPECT_NEAR(s.flip_root_turns[0], 0.1, 1e-9);
 }
 
 TEST(ConvertSummary, PerFrameRmsAndPerMarkerResiduals) {
