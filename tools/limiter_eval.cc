@@ -34,7 +34,9 @@ The limiter starts where the performer starts (as a plant standing in the first 
   --horizon S          the tracker's horizon (default: the limiter's; 0 = the plain braking tracker)
   --prediction-window S  the past the prediction fits (default: the limiter's; 0 = no prediction)
   --prediction-span S  how far the fitted acceleration is extrapolated (default: the limiter's)
-  --collision-guard B  true|false (default true)
+  --plan-iterations N  the planned tracker's Newton steps per joint and step, 0-16 (default 0: by the
+                       mode, fewer live than with preview)
+  --collision-guard B  true|false (default false, as mimic-limiter)
   --transitions B      true|false (default true, as mimic-limiter)
   --per-joint          print every joint's figures (default: the five worst)
   --contacts           list the body pairs in contact in the performer's stream (frames, deepest)
@@ -236,6 +238,13 @@ int main(int argc, char** argv) {
       config.limiter.prediction_window = ParseNumber(value(), a, 0.0, 0.5);
     } else if (a == "--prediction-span") {
       config.limiter.prediction_span = ParseNumber(value(), a, 0.0, 1.0);
+    } else if (a == "--plan-iterations") {
+      const double n = ParseNumber(value(), a, 0, 16);
+      if (n != std::floor(n)) {
+        std::cerr << "mimic-limiter-eval: " << a << " expects a whole number, got " << n << "\n";
+        return 2;
+      }
+      config.limiter.plan_iterations = static_cast<int>(n);
     } else if (a == "--collision-guard") {
       config.collision_guard = ParseBool(value(), a);
     } else if (a == "--transitions") {
@@ -275,10 +284,10 @@ int main(int argc, char** argv) {
     }
     const double rate = clip.rate_hz();
     config.limiter.nominal_period = std::min(1.0 / rate, config.limiter.timeout);
-    std::printf("%s: %d frames, %.2f Hz, %.1f s; tracker horizon %.3f s, prediction window %.3f s, span %.3f s; "
-                "collision guard %s, transitions %s\n",
+    std::printf("%s: %d frames, %.2f Hz, %.1f s; tracker horizon %.3f s, prediction window %.3f s, span %.3f s, "
+                "plan iterations %d; collision guard %s, transitions %s\n",
                 in.c_str(), clip.num_frames(), rate, clip.duration(), config.limiter.horizon,
-                config.limiter.prediction_window, config.limiter.prediction_span,
+                config.limiter.prediction_window, config.limiter.prediction_span, config.limiter.plan_iterations,
                 config.collision_guard ? "on" : "off", config.transitions ? "on" : "off");
     std::printf("%8s %9s %9s %8s %9s %-18s %7s %6s %6s %6s %9s %9s\n", "preview", "rms0_deg", "best_deg", "lag_ms",
                 "max_deg", "(joint)", "ratio", "uncmd", "trans", "guard", "contacts", "step_p99");

@@ -28,9 +28,6 @@ constexpr double kFeasibleSlack = 1e-9;  // relative slack of the exact-landing 
 // tracking error, loose enough to keep the problem well conditioned. Layer 2 enforces the limits
 // exactly in any case.
 constexpr double kLimitPenalty = 1e3;
-// The solver's budget per joint and step: a few projected Newton steps from the last step's plan
-// (tests/bench/limiter_offline.sh: more iterations do not bring the commands nearer the performer).
-constexpr int kNewtonIterations = 4;
 constexpr double kPlanTolerance = 1e-3;  // of the acceleration limit: the plan has settled
 
 
@@ -40,6 +37,43 @@ void AddLowerOuter(double k, const Eigen::Matrix<double, JointLimiter::kMaxBlock
   for (int c = 0; c < JointLimiter::kMaxBlocks; ++c) {
     const double kc = k * w[c];
     for (int r = c; r < JointLimiter::kMaxBlocks; ++r) H(r, c) += kc * w[r];
+  }
+}
+
+// H = L L^T over the first nb rows and columns (H's lower triangle read; L's upper part left as it
+// is): false when a pivot is not positive (rounding), then L is of no use. Unrolled over the plan's
+// blocks only: Eigen's LLT of a fixed 8 x 8 goes through its dynamic-size kernels.
+bool CholeskyLower(const Eigen::Matrix<double, JointLimiter::kMaxBlocks, JointLimiter::kMaxBlocks>& H, int nb,
+                   Eigen::Matrix<double, JointLimiter::kMaxBlocks, JointLimiter::kMaxBlocks>& L) {
+  for (int c = 0; c < nb; ++c) {
+    double d = H(c, c);
+    for (int k = 0; k < c; ++k) d -= L(c, k) * L(c, k);
+    if (!(d > 0.0)) return false;
+    const double l = std::sqrt(d), inv = 1.0 / l;
+    L(c, c) = l;
+    for (int r = c + 1; r < nb; ++r) {
+      double s = H(r, c);
+      for (int k = 0; k < c; ++k) s -= L(r, k) * L(c, k);
+      L(r, c) = s * inv;
+    }
+  }
+  return true;
+}
+
+// x = (L L^T)^-1 b over the first nb entries (forward, then back substitution); zero beyond them.
+void CholeskySolve(const Eigen::Matrix<double, JointLimiter::kMaxBlocks, JointLimiter::kMaxBlocks>& L, int nb,
+                   const Eigen::Matrix<double, JointLimiter::kMaxBlocks, 1>& b,
+                   Eigen::Matrix<double, JointLimiter::kMaxBlocks, 1>& x) {
+  x.setZero();
+  for (int r = 0; r < nb; ++r) {
+    double s = b[r];
+    for (int k = 0; k < r; ++k) s -= L(r, k) * x[k];
+    x[r] = s / L(r, r);
+  }
+  for (int r = nb - 1; r >= 0; --r) {
+    double s = x[r];
+    for (int k = r + 1; k < nb; ++k) s -= L(k, r) * x[k];
+    x[r] = s / L(r, r);
   }
 }
 
@@ -60,11 +94,15 @@ void JointLimiterConfig::Validate() const {
   check(std::isfinite(prediction_span) && prediction_span >= 0.0 && prediction_span <= 1.0, "prediction_span",
         "expected [0, 1] s");
   check(max_buffered >= 16 && max_buffered <= 65536, "max_buffered", "expected [16, 65536] targets");
+  check(plan_iterations >= 0 && plan_iterations <= 16, "plan_iterations", "expected [0, 16] (0: by the mode)");
 }
 
 JointLimiter::JointLimiter(const KinematicModel& db, const JointLimiterConfig& config)
     : config_(config), nominal_period_(config.nominal_period) {
   config_.Validate();
+  newton_iterations_ = config_.plan_iterations > 0 ? config_.plan_iterations
+                       : config_.preview > 0.0     ? kPreviewIterations
+                                                   : kLiveIterations;
   const int n = db.num_joints();
   if (n > 32) throw std::invalid_argument("JointLimiter: at most 32 joints (the saturation mask)");
   for (const Joint& j : db.joints()) {
@@ -290,7 +328,12 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
   const double lo = lower_[j], hi = upper_[j], vmax = vmax_[j], amax = amax_[j];
   const double q = q_[j], v = v_[j];
   planned = false;
-  const int steps = std::min(kMaxSteps, static_cast<int>(std::ceil(config_.horizon / dt - 1e-9)));
+  // the horizon in steps; a spacing within the plan's tolerance of the last plan's keeps its steps
+  // (at 120 Hz, horizon / dt is 30 to rounding and a stamp's jitter would flip it between 30 and 31,
+  // each flip rebuilding the plan matrices and every joint's factorisation)
+  const int steps = plan_steps_ > 0 && std::abs(dt - plan_dt_) <= 1e-3 * dt
+                        ? plan_steps_
+                        : std::min(kMaxSteps, static_cast<int>(std::ceil(config_.horizon / dt - 1e-9)));
   if (steps <= 0) return (std::clamp(Buffered(index, j), lo, hi) - q) / dt;
   // a joint held at 0 (the non-mocap rule): its targets, known and predicted, are all 0
   if (rule_[j] == NonMocapRule::kZero) {
@@ -369,7 +412,7 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
   states(u, qu, vu);
   double cost = cost_of(qu, vu);
   gradient(qu, vu);
-  for (int it = 0; it < kNewtonIterations; ++it) {
+  for (int it = 0; it < newton_iterations_; ++it) {
     ++plan_iterations_;
     // the acceleration bounds: a block at its bound whose gradient pushes outwards stays there
     uint32_t fixed = 0;
@@ -396,15 +439,18 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
         H.col(c).setZero();
         H(c, c) = 1.0;
       }
-      f.llt.compute(H);
-      f.valid = f.llt.info() == Eigen::Success;
+      f.valid = CholeskyLower(H, nb, f.L);
       f.beyond_q = beyond_q;
       f.beyond_v = beyond_v;
       f.fixed = fixed;
       f.mu_v = mu_v;
       if (!f.valid) f.ldlt.compute(H.selfadjointView<Eigen::Lower>());
     }
-    delta = f.valid ? PlanVector(f.llt.solve(-g)) : PlanVector(f.ldlt.solve(-g));
+    if (f.valid) {
+      CholeskySolve(f.L, nb, -g, delta);
+    } else {
+      delta = f.ldlt.solve(-g);
+    }
     // along the step the states move by (dq, dv) per unit, as long as no block meets its bound
     for (int m = 0; m < np; ++m) {
       dq[m] = G_[point_[m]].dot(delta);
@@ -437,7 +483,7 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
     const double previous = cost;
     cost = trial_cost;
     // settled, or the budget spent: the derivatives at u are not needed
-    if (change <= kPlanTolerance * ubound || previous - cost <= 1e-9 * previous || it + 1 == kNewtonIterations) break;
+    if (change <= kPlanTolerance * ubound || previous - cost <= 1e-9 * previous || it + 1 == newton_iterations_) break;
     qu = qt;
     vu = vt;
     gradient(qu, vu);

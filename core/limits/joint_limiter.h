@@ -82,6 +82,16 @@ struct JointLimiterConfig {
                                     ///< the fitted acceleration, then its velocity; [0, 1]
   int max_buffered = 1024;       ///< targets kept for preview and prediction, [16, 65536]: at a
                                  ///< frame rate f, a preview longer than max_buffered / f is shortened
+  /// The planned tracker's budget: projected Newton steps per joint and step, [0, 16]; 0 = by the
+  /// mode, JointLimiter::kLiveIterations live (preview 0), kPreviewIterations with preview. Live,
+  /// the horizon beyond the newest target is a prediction, and refining the plan further refines
+  /// the optimum of that guess rather than the performer's motion: the fewer steps keep the step's
+  /// cost within the live budget in the worst frames, with the commands about as near the performer
+  /// (nearer offline, a little further through the plant). With preview the horizon's targets are
+  /// known, and the further steps bring the commands clearly nearer. The figures:
+  /// tests/bench/limiter_offline.sh and tests/bench/fidelity.sh (MIMIC_BENCH_LIMITER_ARGS
+  /// "--plan-iterations N") for the fidelity, tests/bench/limiter_benchmark.cc for the cost.
+  int plan_iterations = 0;
 
   /// Throws std::invalid_argument naming the field for a value out of range.
   void Validate() const;
@@ -101,6 +111,9 @@ class JointLimiter {
   static constexpr int kMaxSteps = 64;
   static constexpr int kMaxBlocks = 8;
   static constexpr int kMaxFit = 32;
+  /// The planned tracker's budget when JointLimiterConfig::plan_iterations is 0 (its comment).
+  static constexpr int kLiveIterations = 2;
+  static constexpr int kPreviewIterations = 4;
 
   /// The limits are DB's: joint lower/upper, velocity and acceleration (0 = no acceleration limit).
   /// Starts at DB's zero (clamped into the limits), at rest. Throws std::invalid_argument for a bad
@@ -109,6 +122,8 @@ class JointLimiter {
 
   int num_joints() const { return static_cast<int>(lower_.size()); }
   const JointLimiterConfig& config() const { return config_; }
+  /// The planned tracker's projected Newton steps per joint and step (plan_iterations resolved).
+  int newton_iterations() const { return newton_iterations_; }
 
   /// Sets the state to `q` (clamped into the limits) at rest, and forgets the targets: the next
   /// target ramps from here. Used before the first target, e.g. from the plant's current posture.
@@ -185,6 +200,7 @@ class JointLimiter {
   double Buffered(int64_t index, int j) const { return ring_[Slot(index) * lower_.size() + static_cast<size_t>(j)]; }
 
   JointLimiterConfig config_;
+  int newton_iterations_ = 0;  // the planned tracker's budget (config_.plan_iterations, or by the mode)
   // limits (num_joints)
   std::vector<double> lower_, upper_, vmax_, amax_;
   std::vector<NonMocapRule> rule_;  // how each joint's target is chosen (mocap joints: kFromPose)
@@ -233,7 +249,7 @@ class JointLimiter {
     bool valid = false;
     uint32_t beyond_q = 0, beyond_v = 0, fixed = 0;
     double mu_v = 0.0;
-    Eigen::LLT<PlanMatrix, Eigen::Lower> llt;
+    PlanMatrix L;                                // the Cholesky factor (lower, the plan's blocks)
     Eigen::LDLT<PlanMatrix, Eigen::Lower> ldlt;  // when Cholesky fails (rounding)
   };
   std::vector<PlanFactor> factors_;                       // (num_joints)

@@ -7,7 +7,8 @@
 //    tests/bench/limiter_offline.sh makes it), when set.
 // Each live without and with the collision guard, and with preview 0.1 s and the guard; the first of
 // each is the default live path (mimic-limiter as tools/launch.sh starts it: horizon 0.25 s, no
-// preview, no guard). Run: build/tests/bench/limiter_benchmark (tools/mimic bench limiter).
+// preview, no guard); plan_iterations is the tracker's budget (0: by the mode, see
+// JointLimiterConfig::plan_iterations), given on the clip at other values for its cost. Run: build/tests/bench/limiter_benchmark (tools/mimic bench limiter).
 // Per step: p50_us / p99_us / max_us are wall clock (steady_clock) on whatever load the machine has
 // (with more runnable threads than cores, p99 and max measure the scheduler); cpu_p50_us /
 // cpu_p99_us are the step's own CPU time (CLOCK_THREAD_CPUTIME_ID, which a preemption does not
@@ -63,6 +64,7 @@ void Run(benchmark::State& state, const std::vector<std::vector<double>>& stream
   config.start_from_plant = true;
   config.limiter.preview = static_cast<double>(state.range(0)) * 1e-3;
   config.collision_guard = state.range(1) != 0;
+  config.limiter.plan_iterations = static_cast<int>(state.range(2));
   config.limiter.nominal_period = 1.0 / rate;
   LimiterCore core(db, config);
   msg::PlantState plant;
@@ -135,9 +137,12 @@ void BM_LimiterStepClip(benchmark::State& state) {
   Run(state, stream, clip.rate_hz());
 }
 
-BENCHMARK(BM_LimiterStepSmooth)->ArgNames({"preview_ms", "guard"})->Args({0, 0})->Args({0, 1})->Args({100, 1})->Iterations(20000);
-BENCHMARK(BM_LimiterStepSaturating)->ArgNames({"preview_ms", "guard"})->Args({0, 0})->Args({0, 1})->Args({100, 1})->Iterations(20000);
-BENCHMARK(BM_LimiterStepClip)->ArgNames({"preview_ms", "guard"})->Args({0, 0})->Args({0, 1})->Args({100, 1})->Iterations(20000);
+BENCHMARK(BM_LimiterStepSmooth)->ArgNames({"preview_ms", "guard", "plan_iterations"})->Args({0, 0, 0})->Args({0, 1, 0})->Args({100, 1, 0})->Iterations(20000);
+BENCHMARK(BM_LimiterStepSaturating)->ArgNames({"preview_ms", "guard", "plan_iterations"})->Args({0, 0, 0})->Args({0, 1, 0})->Args({100, 1, 0})->Iterations(20000);
+BENCHMARK(BM_LimiterStepClip)
+    ->ArgNames({"preview_ms", "guard", "plan_iterations"})
+    ->Args({0, 0, 0})->Args({0, 0, 3})->Args({0, 0, 4})->Args({0, 1, 0})->Args({100, 0, 0})->Args({100, 1, 0})
+    ->Iterations(20000);
 
 }  // namespace
 }  // namespace mimic::nodes

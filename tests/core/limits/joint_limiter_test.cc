@@ -142,27 +142,33 @@ TEST_F(JointLimiterTest, VelocityLimitCutsAFastMotion) {
 }
 
 TEST_F(JointLimiterTest, AStepBecomesAnAccelerationLimitedRampWithoutOvershoot) {
-  JointLimiter lim(db_);
   const int elbow = Index("l_elbow");  // 0..135 deg, 6 rad/s, 60 rad/s^2
   const double a = db_.joint(elbow).acceleration, vmax = db_.joint(elbow).velocity;
   const double goal = 1.0;
-  std::vector<double> x = Zero(), prev_v = Zero();
-  x[elbow] = goal;
-  double arrived = -1.0;
-  for (int k = 0; k < 120; ++k) {
-    lim.OnTarget(x, k * kPeriodNs, k * kPeriodNs);
-    ASSERT_TRUE(WithinLimits(lim, prev_v)) << "step " << k;
-    prev_v.assign(lim.velocity().begin(), lim.velocity().end());
-    ASSERT_LE(lim.position()[elbow], goal + 1e-12) << "overshoot at step " << k;
-    if (arrived < 0 && std::abs(lim.position()[elbow] - goal) < 1e-9) arrived = (k + 1) * kPeriod;
-  }
   // the time-optimal trapezoid: accelerate to vmax, cruise, brake
   const double optimal = vmax / a + goal / vmax;
-  ASSERT_GT(arrived, 0.0);
-  EXPECT_GE(arrived, optimal - kPeriod);
-  EXPECT_LE(arrived, optimal + 2 * kPeriod);
-  EXPECT_EQ(lim.velocity()[elbow], 0.0);
-  RecordProperty("step_arrival_s", std::to_string(arrived));
+  // within a few periods of it: the live budget's plan (fewer Newton steps) settles its braking a
+  // period later than the preview budget's
+  for (const auto& [budget, slack] : {std::pair{JointLimiter::kLiveIterations, 3}, std::pair{JointLimiter::kPreviewIterations, 2}}) {
+    JointLimiterConfig config;
+    config.plan_iterations = budget;
+    JointLimiter lim(db_, config);
+    std::vector<double> x = Zero(), prev_v = Zero();
+    x[elbow] = goal;
+    double arrived = -1.0;
+    for (int k = 0; k < 120; ++k) {
+      lim.OnTarget(x, k * kPeriodNs, k * kPeriodNs);
+      ASSERT_TRUE(WithinLimits(lim, prev_v)) << "step " << k;
+      prev_v.assign(lim.velocity().begin(), lim.velocity().end());
+      ASSERT_LE(lim.position()[elbow], goal + 1e-12) << "overshoot at step " << k;
+      if (arrived < 0 && std::abs(lim.position()[elbow] - goal) < 1e-9) arrived = (k + 1) * kPeriod;
+    }
+    ASSERT_GT(arrived, 0.0) << "budget " << budget;
+    EXPECT_GE(arrived, optimal - kPeriod) << "budget " << budget;
+    EXPECT_LE(arrived, optimal + slack * kPeriod) << "budget " << budget;
+    EXPECT_EQ(lim.velocity()[elbow], 0.0) << "budget " << budget;
+    RecordProperty("step_arrival_s_budget_" + std::to_string(budget), std::to_string(arrived));
+  }
 }
 
 TEST_F(JointLimiterTest, HoldsTheLastCommandWhenTheUpstreamGoesSilent) {
@@ -351,6 +357,42 @@ TEST_F(JointLimiterTest, PlanningAndPreviewKeepNearerThePerformerThanThePlainTra
   EXPECT_LT(preview, 0.6 * plain);
 }
 
+TEST_F(JointLimiterTest, ThePlanBudgetFollowsTheModeUnlessSet) {
+  // the budget resolved: by the mode when 0, else as set
+  JointLimiterConfig config;
+  EXPECT_EQ(JointLimiter(db_, config).newton_iterations(), JointLimiter::kLiveIterations);
+  config.preview = 0.1;
+  EXPECT_EQ(JointLimiter(db_, config).newton_iterations(), JointLimiter::kPreviewIterations);
+  config.plan_iterations = 3;
+  EXPECT_EQ(JointLimiter(db_, config).newton_iterations(), 3);
+  // on a stream beyond DB's limits: the solver's steps follow the budget, the commands stay inside
+  // the limits whatever it is, and the default live run is the run with the live budget set
+  struct Run {
+    uint64_t iterations = 0, planned = 0;
+    std::vector<double> last;
+  };
+  auto run = [&](int budget) {
+    JointLimiterConfig c;
+    c.plan_iterations = budget;
+    JointLimiter lim(db_, c);
+    std::vector<double> prev_v = Zero();
+    for (int k = 0; k < 600; ++k) {
+      const int64_t t = k * kPeriodNs;
+      lim.OnTarget(SmoothPose(db_, t * 1e-9, 6.0), t, t);
+      EXPECT_TRUE(WithinLimits(lim, prev_v)) << "budget " << budget << ", step " << k;
+      prev_v.assign(lim.velocity().begin(), lim.velocity().end());
+    }
+    return Run{lim.plan_iterations(), lim.planned_steps(), std::vector<double>(lim.position().begin(), lim.position().end())};
+  };
+  const Run one = run(1), by_mode = run(0), live = run(JointLimiter::kLiveIterations), eight = run(8);
+  ASSERT_GT(one.planned, 100u);  // the planned tracker really ran
+  EXPECT_LE(one.iterations, one.planned * static_cast<uint64_t>(db_.num_joints()));
+  EXPECT_LT(one.iterations, live.iterations);
+  EXPECT_LT(live.iterations, eight.iterations);
+  EXPECT_EQ(by_mode.iterations, live.iterations);
+  EXPECT_EQ(by_mode.last, live.last);
+}
+
 TEST_F(JointLimiterTest, BrakingAndTheStopPostureStayWithinTheLimits) {
   JointLimiter lim(db_);
   const int yaw = Index("neck_yaw");
@@ -395,6 +437,16 @@ TEST_F(JointLimiterTest, ConfigErrorsNameTheField) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("JointLimiterConfig.preview"), std::string::npos) << e.what();
   }
+  config = {};
+  config.plan_iterations = 17;
+  try {
+    JointLimiter lim(db_, config);
+    FAIL() << "accepted plan_iterations 17";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("JointLimiterConfig.plan_iterations"), std::string::npos) << e.what();
+  }
+  config.plan_iterations = -1;
+  EXPECT_THROW(JointLimiter(db_, config), std::invalid_argument);
 }
 
 }  // namespace
