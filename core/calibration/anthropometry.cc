@@ -56,10 +56,14 @@ std::array<Eigen::Vector3d, 2> HarringtonHipCentres(const PelvisLandmarks& pelvi
   return centres;
 }
 
-double PelvisMidPlaneY(const ZeroConfiguration& zero, const LabelledMarkers& markers) {
+MidPlane PelvisMidPlane(const ZeroConfiguration& zero, const LabelledMarkers& markers) {
+  MidPlane plane;
   if (const std::optional<PelvisLandmarks> pelvis = FindPelvisLandmarks(zero, markers)) {
+    // Harrington's centres lie symmetric about the plane through mid-ASIS normal to the ASIS line
     const std::array<Eigen::Vector3d, 2> hjc = HarringtonHipCentres(*pelvis);
-    return 0.5 * (hjc[0].y() + hjc[1].y());
+    plane.normal = (hjc[0] - hjc[1]).normalized();
+    plane.point = 0.5 * (hjc[0] + hjc[1]);
+    return plane;
   }
   double sum = 0.0;
   int n = 0;
@@ -69,7 +73,8 @@ double PelvisMidPlaneY(const ZeroConfiguration& zero, const LabelledMarkers& mar
       ++n;
     }
   }
-  return n >= 3 ? sum / n : 0.0;
+  if (n >= 3) plane.point.y() = sum / n;
+  return plane;
 }
 
 double HarringtonHipWidth(double pelvis_width) { return 2.0 * (0.33 * pelvis_width + 0.0073); }

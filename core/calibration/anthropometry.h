@@ -50,14 +50,23 @@ std::optional<PelvisLandmarks> FindPelvisLandmarks(const ZeroConfiguration& zero
 /// cross product.
 std::array<Eigen::Vector3d, 2> HarringtonHipCentres(const PelvisLandmarks& pelvis);
 
-/// The pelvis's mid-sagittal plane at the reference pose, as y = this (B, m): where the ROM's
-/// mirrored hips (AxisEstimationOptions::symmetric) are mirrored. B's x-z plane lies midway
-/// between the shoulder markers (Eq. 4-6), and a performer need not stand with the pelvis centred
-/// under them (a trunk shifted sideways, weight on one leg, markers placed off-centre), so the
-/// plane is measured on the pelvis: midway between Harrington's hip centres when the pelvis
-/// markers give the landmarks, else the pelvis markers' centroid; 0 (B's x-z plane) without
-/// 3 pelvis markers.
-double PelvisMidPlaneY(const ZeroConfiguration& zero, const LabelledMarkers& markers);
+/// A plane in B (m): the points p with normal . (p - point) = 0; normal is a unit vector.
+struct MidPlane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  /// The reflection of p (B, m) about the plane.
+  Eigen::Vector3d Reflect(const Eigen::Vector3d& p) const { return p - 2.0 * normal.dot(p - point) * normal; }
+};
+
+/// The pelvis's mid-sagittal plane at the reference pose (B, m): where the ROM's mirrored hips
+/// (AxisEstimationOptions::symmetric) are mirrored. B's x-z plane lies midway between the shoulder
+/// markers (Eq. 4-6), and a performer need not stand with the pelvis centred under them, nor level
+/// or square to them (a trunk shifted sideways, weight on one leg, a pelvis tilted sideways or
+/// turned, markers placed off-centre), so the plane is measured on the pelvis: through the midpoint
+/// of Harrington's hip centres, normal to the line between them (the anterior superior iliac
+/// spines' line), when the pelvis markers give the landmarks; else parallel to B's x-z plane
+/// through the pelvis markers' centroid; B's x-z plane without 3 pelvis markers.
+MidPlane PelvisMidPlane(const ZeroConfiguration& zero, const LabelledMarkers& markers);
 
 /// Harrington's distance between the hip joint centres for a pelvis width PW (m): 0.66 PW + 14.6 mm.
 double HarringtonHipWidth(double pelvis_width);

@@ -71,7 +71,7 @@ struct Side {
   BodyPart parent;
   std::vector<int> joints;          // the chain's mocap joints, in path order
   bool mirrored = false;            // q of joint k = mirror of the shared parameters
-  double mirror_y = 0.0;            // (m) about the plane y = mirror_y of B: the parent's mid-plane
+  MidPlane mirror;                  // the parent's mid-plane (B, m) a mirrored side is mirrored about
   std::vector<int> markers;         // marker indices on the chain's parts (seen in the zero trial)
   std::vector<int> parent_markers;  // marker indices on the parent part (seen)
 };
@@ -189,6 +189,49 @@ class ChainProblem : public ceres::EvaluationCallback {
         segments_[s].push_back(std::move(seg));
         previous = &path;
       }
+    }
+    // the axis points of a mirrored side, affine in the shared parameters a (the first side's):
+    // its root joint centre H (the joints entering its first marker-bearing part: a hip) is the
+    // reflection of the first side's about the parent's mid-plane, and every axis lies where the
+    // first side's does relative to H, mirrored in B's y. Legs hang along B's -z on both sides at
+    // zero configuration, so a pelvis tilted or turned against B moves a whole leg with its hip.
+    // With S the plane's reflection, D = diag(1, -1, 1), H_first = A a + h0 (the centre from the
+    // first side's axes: each coordinate the mean of those the root joints give):
+    //   q_k = D P_k a + (S - D) (A a + h0) + (I - S) c,
+    // P_k a the first side's axis point of joint k (its two free coordinates, 0 along the axis).
+    mirror_map_.resize(sides_.size());
+    mirror_offset_.assign(sides_.size(), Eigen::Vector3d::Zero());
+    const int na = 2 * n_theta_;
+    for (size_t s = 0; s < sides_.size(); ++s) {
+      if (!sides_[s].mirrored) continue;
+      const MidPlane& plane = sides_[s].mirror;
+      const Eigen::Matrix3d S = Eigen::Matrix3d::Identity() - 2.0 * plane.normal * plane.normal.transpose();
+      const Eigen::Matrix3d D = Eigen::Vector3d(1.0, -1.0, 1.0).asDiagonal();
+      Eigen::Matrix<double, 3, Eigen::Dynamic> A = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, na);
+      Eigen::Vector3d h0 = Eigen::Vector3d::Zero(), count = Eigen::Vector3d::Zero();
+      const std::vector<int> root = segments_[s].empty() ? std::vector<int>{0} : segments_[s][0].joints;
+      for (int k : root) {
+        for (int c = 0; c < 2; ++c) {
+          const int axis = model_.joint(sides_[0].joints[k]).free_axes()[c];
+          A(axis, 2 * k + c) += 1.0;
+          count[axis] += 1.0;
+        }
+      }
+      for (int axis = 0; axis < 3; ++axis) {
+        if (count[axis] > 0) {
+          A.row(axis) /= count[axis];
+        } else if (!root.empty()) {
+          h0[axis] = model_.joint(sides_[0].joints[root[0]]).q_B[axis];  // a coordinate no root joint gives
+        }
+      }
+      for (int k = 0; k < n_theta_; ++k) {
+        Eigen::Matrix<double, 3, Eigen::Dynamic> P = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, na);
+        const auto free = model_.joint(sides_[0].joints[k]).free_axes();
+        P(free[0], 2 * k) = 1.0;
+        P(free[1], 2 * k + 1) = 1.0;
+        mirror_map_[s].push_back(D * P + (S - D) * A);
+      }
+      mirror_offset_[s] = (S - D) * h0 + (Eigen::Matrix3d::Identity() - S) * plane.point;
     }
   }
 
@@ -792,9 +835,12 @@ class ChainProblem : public ceres::EvaluationCallback {
     const Joint& j = model_.joint(side.joints[k]);
     const auto free = j.free_axes();
     Eigen::Vector3d q = Eigen::Vector3d::Zero();
+    if (side.mirrored) {
+      const size_t s = static_cast<size_t>(&side - sides_.data());
+      return mirror_map_[s][k] * Eigen::Map<const Eigen::VectorXd>(axis_.data(), 2 * n_theta_) + mirror_offset_[s];
+    }
     q[free[0]] = axis_[2 * k];
     q[free[1]] = axis_[2 * k + 1];
-    if (side.mirrored) q.y() = 2.0 * side.mirror_y - q.y();
     return q;
   }
 
@@ -869,21 +915,28 @@ class ChainProblem : public ceres::EvaluationCallback {
       const Eigen::Vector3d r = sqrt_w * (p_.segment<3>(3 * m) - o.y[m]);
       std::copy(r.data(), r.data() + 3, &res_[3 * slot]);
       const Eigen::Matrix3d R_world_E = o.T_P.linear() * ws_.E[points_[m].link].linear();
+      // a mirrored side: the parameters are the first side's, through the map d q_k / d a
+      Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 2 * kMaxChainJoints> Jmirror;
+      if (side.mirrored) Jmirror.setZero(3, 2 * n_theta_);
       for (int k = 0; k < n_theta_; ++k) {
         const int j = side.joints[k];
         Eigen::Matrix<double, 3, 2> Ja = J_.block<3, 2>(3 * m, n_theta_ + 2 * k);
         Ja += R_world_E * d0_[(i * sides_.size() + o.side) * n_theta_ + k];
+        for (int row = 0; row < 3; ++row) jt_[(3 * slot + row) * n_theta_ + k] = sqrt_w * J_(3 * m + row, k);
         if (side.mirrored) {
-          // the parameters are the first side's coordinates; this side's y is 2 mirror_y less theirs
+          // d marker / d q_k is Ja in q_k's free coordinates and 0 along the axis
           const auto free = model_.joint(j).free_axes();
-          for (int c = 0; c < 2; ++c) {
-            if (free[c] == 1) Ja.col(c) = -Ja.col(c);
-          }
+          for (int c = 0; c < 2; ++c) Jmirror.noalias() += Ja.col(c) * mirror_map_[o.side][k].row(free[c]);
+          continue;
         }
         for (int row = 0; row < 3; ++row) {
-          jt_[(3 * slot + row) * n_theta_ + k] = sqrt_w * J_(3 * m + row, k);
           ja_[(3 * slot + row) * 2 * n_theta_ + 2 * k] = sqrt_w * Ja(row, 0);
           ja_[(3 * slot + row) * 2 * n_theta_ + 2 * k + 1] = sqrt_w * Ja(row, 1);
+        }
+      }
+      if (side.mirrored) {
+        for (int row = 0; row < 3; ++row) {
+          for (int c = 0; c < 2 * n_theta_; ++c) ja_[(3 * slot + row) * 2 * n_theta_ + c] = sqrt_w * Jmirror(row, c);
         }
       }
     }
@@ -898,6 +951,9 @@ class ChainProblem : public ceres::EvaluationCallback {
   int n_theta_ = 0;
   std::vector<double> axis_, axis_start_;
   std::vector<std::vector<Segment>> segments_;  // per side
+  // per mirrored side: d q_k / d a (3 x 2 n_theta) per joint k, and the constant part of q_k (m)
+  std::vector<std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>>> mirror_map_;
+  std::vector<Eigen::Vector3d> mirror_offset_;
   std::vector<std::vector<int>> links_;         // per side: the links its markers' poses depend on, ascending
   std::vector<FrameObs> frames_;
   std::vector<double> theta_, theta_analytic_;
@@ -960,13 +1016,13 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
   // the sides of each problem
   // the mid-plane a mirrored side is mirrored about: the arms' is B's x-z plane, midway between the
   // shoulder markers (Eq. 4-6); the legs' is the pelvis's own, which need not be centred under them
-  const double pelvis_mid_y = PelvisMidPlaneY(zero, markers);
+  const MidPlane pelvis_plane = PelvisMidPlane(zero, markers);
   auto make_side = [&](Chain c, bool mirrored) {
     Side s;
     s.chain = c;
     s.parent = ChainParent(c);
     s.mirrored = mirrored;
-    s.mirror_y = s.parent == BodyPart::kPelvis ? pelvis_mid_y : 0.0;
+    if (s.parent == BodyPart::kPelvis) s.mirror = pelvis_plane;
     for (int j : model.ChainJoints(c)) {
       if (model.joint(j).mocap) s.joints.push_back(j);
     }

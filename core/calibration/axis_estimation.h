@@ -48,8 +48,10 @@ namespace mimic {
 /// Options of the axis estimation, each validated by EstimateAxisLocations.
 struct AxisEstimationOptions {
   /// Left and right axis locations mirror each other (one set of unknowns): the arms about B's x-z
-  /// plane (midway between the shoulder markers), the legs about the pelvis's mid-plane as its
-  /// markers give it (PelvisMidPlaneY, anthropometry.h).
+  /// plane (midway between the shoulder markers); the legs' hips about the pelvis's mid-plane as
+  /// its markers give it (PelvisMidPlane, anthropometry.h: it may be off B's, tilted or turned),
+  /// and the rest of each leg as the other's relative to its hip, mirrored in B's y (the legs hang
+  /// along B's -z at zero configuration).
   bool symmetric = false;
   double robust_loss = 0.0;          ///< > 0: Huber loss on each marker residual with this scale (m)
   int max_iterations = 100;          ///< Ceres iterations per chain problem

@@ -87,18 +87,10 @@ void SeedHipAxes(KinematicModel& model, const ZeroConfiguration& zero, const Lab
                  AxisEstimationOptions& axes, CalibrationNotes& note) {
   const std::optional<PelvisLandmarks> pelvis = FindPelvisLandmarks(zero, markers);
   if (!pelvis) return;
-  std::array<Eigen::Vector3d, 2> hjc = HarringtonHipCentres(*pelvis);
+  // mirrored legs (axes.symmetric) are mirrored about the plane of these same centres
+  // (PelvisMidPlane), so the pair held is consistent with the mirror as it is
+  const std::array<Eigen::Vector3d, 2> hjc = HarringtonHipCentres(*pelvis);
   const std::array<double, 2> range = HipAbductionRange(rom, first, last, zero, markers, hjc);
-  if (axes.symmetric) {
-    // mirrored legs share their parameters about the pelvis's mid-plane (PelvisMidPlaneY, the
-    // plane the axis estimation mirrors them about), not B's x-z plane, which lies midway between
-    // the shoulder markers: a pair centred on B would pull both hips sideways by the pelvis's offset
-    const double mid = PelvisMidPlaneY(zero, markers);
-    const Eigen::Vector3d mean = 0.5 * (hjc[0] + hjc[1]);
-    const double half = 0.5 * (hjc[0].y() - hjc[1].y());
-    hjc[0] = {mean.x(), mid + half, mean.z()};
-    hjc[1] = {mean.x(), mid - half, mean.z()};
-  }
   note.hip_abduction_range_deg = range;
   char line[320];
   for (int side = 0; side < 2; ++side) {
@@ -198,10 +190,16 @@ PerformerModel Calibrate(const KinematicModel& db, const MarkerTrial& zero_trial
   AxisEstimationOptions axes = o.axes;
   SeedHipAxes(model.kinematics, zero, rom_markers, rom_trial, first, last, o, axes, note);
   if (axes.symmetric) {
-    const double mid = PelvisMidPlaneY(zero, rom_markers);
-    char line[200];
-    std::snprintf(line, sizeof(line), "symmetric: arms mirrored about B's x-z plane, legs about the pelvis's mid-plane, "
-                  "%.1f mm %s of B's", std::abs(mid) * 1e3, mid >= 0.0 ? "left" : "right");
+    // the pelvis's plane against B's x-z plane: the hips' midpoint off it, tilt (about x), turn (about z)
+    const MidPlane plane = PelvisMidPlane(zero, rom_markers);
+    const double mid = plane.point.y();
+    const double tilt = std::atan2(plane.normal.z(), plane.normal.y()) * 180.0 / M_PI;
+    const double turn = std::atan2(-plane.normal.x(), plane.normal.y()) * 180.0 / M_PI;
+    char line[260];
+    std::snprintf(line, sizeof(line), "symmetric: arms mirrored about B's x-z plane, legs about the pelvis's mid-plane: "
+                  "the hips' midpoint %.1f mm %s of B's, the pelvis tilted %.1f deg (%s side up), turned %.1f deg "
+                  "(%s side forward)", std::abs(mid) * 1e3, mid >= 0.0 ? "left" : "right", std::abs(tilt),
+                  tilt >= 0.0 ? "left" : "right", std::abs(turn), turn >= 0.0 ? "right" : "left");
     Log(o, line);
   }
   if (!axes.progress) axes.progress = o.log;

@@ -267,6 +267,8 @@ PerformerModel MakeSyntheticPerformer(const KinematicModel& db, const PerformerS
     if (!offset.allFinite()) throw std::invalid_argument("synthetic performer: axis_offset of '" + name + "' is not finite");
   }
   if (!shape.pelvis_offset.allFinite()) throw std::invalid_argument("synthetic performer: pelvis_offset is not finite");
+  if (!shape.pelvis_rotation.allFinite()) throw std::invalid_argument("synthetic performer: pelvis_rotation is not finite");
+  const Eigen::Matrix3d R_pelvis = RotationFromVector(shape.pelvis_rotation);
   const double s = shape.height / kDbHeight;
   // the factor of a segment on a side ("l_", "r_" or ""): the sided entry, else the unsided one
   auto factor = [&](const std::string& seg, const std::string& side) {
@@ -283,7 +285,8 @@ PerformerModel MakeSyntheticPerformer(const KinematicModel& db, const PerformerS
       origin[l] = link.X_B_link0.translation();
       continue;
     }
-    const Eigen::Vector3d offset = link.X_B_link0.translation() - db.link(link.parent).X_B_link0.translation();
+    Eigen::Vector3d offset = link.X_B_link0.translation() - db.link(link.parent).X_B_link0.translation();
+    if (db.link(link.parent).name == "pelvis") offset = R_pelvis * offset;  // the hips turn with the pelvis
     origin[l] = origin[link.parent] + factor(SegmentOfLink(link.name), SideOfLink(link.name)) * offset;
     if (link.name == "pelvis") origin[l] += shape.pelvis_offset;  // and so every link beyond it
   }
@@ -300,9 +303,11 @@ PerformerModel MakeSyntheticPerformer(const KinematicModel& db, const PerformerS
   for (size_t i = 0; i < specs.size(); ++i) {
     const int l = db.PartLink(specs[i].part);
     const auto placed = shape.marker_position.find(specs[i].name);
-    p0[i] = origin[l] + (placed != shape.marker_position.end()
-                             ? placed->second
-                             : Eigen::Vector3d(factor(SegmentOfPart(specs[i].part), SideOfLink(db.link(l).name)) * specs[i].offset));
+    p0[i] = placed != shape.marker_position.end()
+                ? placed->second
+                : Eigen::Vector3d(factor(SegmentOfPart(specs[i].part), SideOfLink(db.link(l).name)) * specs[i].offset);
+    if (specs[i].part == BodyPart::kPelvis) p0[i] = R_pelvis * p0[i];
+    p0[i] += origin[l];
   }
 
   // B as calibration defines it: midway between the shoulder markers, axes of DB's B (the shoulder
@@ -519,7 +524,7 @@ void AddMeasurementErrors(MarkerTrial& trial, double noise_sigma, const Occlusio
 
 SyntheticSession MakeSyntheticSession(const KinematicModel& db, const SyntheticSessionOptions& o) {
   SyntheticSession s;
-  s.truth = MakeSyntheticPerformer(db, o.seed == 0 ? PerformerShape{} : RandomPerformerShape(db, o.seed, o.variation));
+  s.truth = MakeSyntheticPerformer(db, o.shape ? *o.shape : o.seed == 0 ? PerformerShape{} : RandomPerformerShape(db, o.seed, o.variation));
   SyntheticTrialOptions zo;
   zo.motion = SyntheticMotion::kZero;
   zo.seconds = o.zero_seconds;

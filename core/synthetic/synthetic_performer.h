@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,12 @@ struct PerformerShape {
   /// trunk: a performer whose pelvis is not centred under the shoulder markers (a trunk shifted
   /// sideways, the weight on one leg), so that B's x-z plane is not the pelvis's mid-plane.
   Eigen::Vector3d pelvis_offset = Eigen::Vector3d::Zero();
+  /// (rad, a rotation vector in B at zero configuration) the pelvis's markers and hip joint
+  /// centres turned this much about the pelvis link's origin, each leg moved with its hip and still
+  /// hanging along B's -z: a pelvis tilted sideways (about x, one hip higher) or turned (about z)
+  /// against the trunk, so that its mid-plane is neither B's x-z plane nor parallel to it. The
+  /// joint axes keep DB's directions.
+  Eigen::Vector3d pelvis_rotation = Eigen::Vector3d::Zero();
 };
 
 /// Limits of a random performer (RandomPerformerShape).
@@ -122,6 +129,8 @@ struct SyntheticSession {
 /// Options of a synthetic session.
 struct SyntheticSessionOptions {
   uint64_t seed = 1;                 ///< 0: the default performer (PerformerShape{}); else RandomPerformerShape(seed)
+  /// the performer itself, instead of the one `seed` and `variation` give (seed still seeds the trials)
+  std::optional<PerformerShape> shape;
   PerformerVariation variation;      ///< for a random performer
   std::string reference_pose = "zero";  ///< of the zero trial (ReferencePose names)
   double zero_seconds = 3.0;

@@ -39,6 +39,9 @@ constexpr double kSymmetricBetweenTolerance = 1.0 * kMm;
 // A pelvis off-centre against the shoulder markers (B's origin): 2 cm, as a performer standing with
 // the trunk shifted sideways, or with the acromion markers placed off-centre, may have it.
 constexpr double kPelvisShift = 0.02;
+// A pelvis tilted sideways (HDM05's performer stands with 5.7 deg) or turned against the shoulders.
+constexpr double kPelvisTilt = 6.0 * kDeg;
+constexpr double kPelvisTurn = 6.0 * kDeg;
 
 struct Accuracy {
   double axis = 0.0;  // worst axis-location error over the mocap joints (m)
@@ -241,6 +244,60 @@ TEST(Calibration, SymmetricLegsMirrorAboutThePelvisNotTheShoulders) {
     std::string problems;
     for (const std::string& p : judged.problems) problems += p + "; ";
     EXPECT_TRUE(judged.plausible()) << pose << ": " << problems;
+  }
+}
+
+// --symmetric on a performer whose sides mirror each other about a pelvis tilted sideways (one hip
+// higher, as HDM05's performer stands: 5.7 deg) or turned against the trunk (B, from the shoulder
+// markers): the hips are mirrored about the pelvis's own plane, from its markers, and each leg as
+// the other relative to its hip, so the hips land on the truth, not at one height or one depth.
+// The hips are ball joints (their two axes meet at the hip's centre, the point mirrored).
+TEST(Calibration, SymmetricLegsMirrorAboutATiltedOrTurnedPelvis) {
+  const KinematicModel db = KinematicModel::Db();
+  const struct {
+    const char* what;
+    Eigen::Vector3d rotation;
+  } pelvises[] = {{"tilted", Eigen::Vector3d(kPelvisTilt, 0.0, 0.0)},
+                  {"turned", Eigen::Vector3d(0.0, 0.0, kPelvisTurn)},
+                  {"tilted and turned", Eigen::Vector3d(-kPelvisTilt, 0.0, kPelvisTurn)}};
+  for (const auto& pelvis : pelvises) {
+    SyntheticSessionOptions so = Session(3, 0.2 * kMm);
+    so.variation.symmetric = true;
+    PerformerShape shape = RandomPerformerShape(db, so.seed, so.variation);
+    for (const char* hip : {"l_hip_flex", "l_hip_abd", "r_hip_flex", "r_hip_abd"}) shape.axis_offset[hip].setZero();
+    shape.pelvis_rotation = pelvis.rotation;
+    so.shape = shape;
+    const SyntheticSession s = MakeSyntheticSession(db, so);
+    const KinematicModel& t = s.truth.kinematics;
+    const Eigen::Vector3d hip_l = t.joint(t.JointIndex("l_hip_abd")).q_B, hip_r = t.joint(t.JointIndex("r_hip_abd")).q_B;
+    const Eigen::Vector3d flex_l = t.joint(t.JointIndex("l_hip_flex")).q_B, flex_r = t.joint(t.JointIndex("r_hip_flex")).q_B;
+    // the hips differ in height (tilt) or depth (turn) by far more than the target
+    EXPECT_GT(std::max(std::abs(hip_l.z() - hip_r.z()), std::abs(flex_l.x() - flex_r.x())), 10.0 * kAxisTarget)
+        << pelvis.what;
+    CalibrationOptions o = Options(so, s);
+    const Accuracy free = Measure(CalibrateSession(s, o), s);
+    o.axes.symmetric = true;
+    const LabelledMarkers lm = LabelsFromModel(s.truth, s.rom.markers, "LSHO", "RSHO");
+    CalibrationNotes notes;
+    const PerformerModel est = Calibrate(db, s.zero.markers, lm, s.rom.markers, lm, o, &notes);
+    const Accuracy sym = Measure(est, s);
+    const ModelAssessment judged = AssessModel(est, notes.noise);
+    const Eigen::Vector3d est_l = est.kinematics.joint(t.JointIndex("l_hip_abd")).q_B;
+    const Eigen::Vector3d est_r = est.kinematics.joint(t.JointIndex("r_hip_abd")).q_B;
+    std::printf("pelvis %s: worst axis %.3f mm (%s) without --symmetric, %.3f mm (%s) with; joint RMS %.3f / %.3f deg; "
+                "hip_abd y, z %.1f, %.1f / %.1f, %.1f mm (truth %.1f, %.1f / %.1f, %.1f); hip_flex x %.1f / %.1f mm "
+                "(truth %.1f / %.1f)\n", pelvis.what, free.axis / kMm, free.worst_joint.c_str(), sym.axis / kMm,
+                sym.worst_joint.c_str(), free.joint_rms / kDeg, sym.joint_rms / kDeg, est_l.y() / kMm, est_l.z() / kMm,
+                est_r.y() / kMm, est_r.z() / kMm, hip_l.y() / kMm, hip_l.z() / kMm, hip_r.y() / kMm, hip_r.z() / kMm,
+                est.kinematics.joint(t.JointIndex("l_hip_flex")).q_B.x() / kMm,
+                est.kinematics.joint(t.JointIndex("r_hip_flex")).q_B.x() / kMm, flex_l.x() / kMm, flex_r.x() / kMm);
+    EXPECT_LT(sym.axis, kAxisTarget) << pelvis.what << ": " << sym.worst_joint;
+    EXPECT_LE(sym.axis, free.axis + kSymmetricTolerance) << pelvis.what;
+    EXPECT_LE(sym.joint_rms, free.joint_rms + kSymmetricJointTolerance) << pelvis.what;
+    EXPECT_TRUE(sym.all_converged) << pelvis.what;
+    std::string problems;
+    for (const std::string& p : judged.problems) problems += p + "; ";
+    EXPECT_TRUE(judged.plausible()) << pelvis.what << ": " << problems;
   }
 }
 
