@@ -18,6 +18,7 @@
 #include "core/calibration/anthropometry.h"
 #include "core/ik/body_axis_ik.h"
 #include "core/kinematics/forward_kinematics.h"
+#include "core/kinematics/twist.h"
 
 namespace mimic {
 namespace {
@@ -26,6 +27,11 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 constexpr double kReinitResidual = 0.03;  // (m) RMS above which a frame's warm start is retried
 constexpr int kMinFramesPerUnknown = 3;   // usable frames needed per axis unknown
 constexpr int kMaxChainJoints = 8;        // mocap joints of one chain (DB's have 3 or 4)
+// Per frame, after the chain's angles: the rotation vector (rad, world) that corrects the parent's
+// Arun pose about its markers' centroid (see ChainProblem::EvaluateFrame).
+constexpr int kParentDof = 3;
+// The parent markers' scale (ChainProblem::UpdateParentScale) above which the chain is solved again.
+constexpr double kParentScaleRefit = 1.25;
 // Arun's fit of a segment needs its markers spread in a plane: the second principal standard
 // deviation of their zero positions must reach this (m), or the rotation about their line is open.
 constexpr double kMinFitSpread = 0.01;
@@ -92,8 +98,12 @@ struct FrameObs {
   Eigen::Vector3d r_P = Eigen::Vector3d::Zero();  // T_P's rotation as a rotation vector
   std::vector<int> markers;             // indices into Side::markers
   std::vector<Eigen::Vector3d> y;       // observed world positions
-  int theta_offset = 0;                 // into ChainProblem::theta_
+  std::vector<Eigen::Vector3d> parent_p0, parent_y;  // the parent's seen markers: zero positions (B), observed (world)
+  std::vector<double> parent_sqrt_w;    // and their sqrt weights
+  Eigen::Vector3d c_P = Eigen::Vector3d::Zero();  // (world) the observed parent markers' centroid
+  int theta_offset = 0;                 // into ChainProblem::theta_: the angles, then the parent's correction
   int cache_offset = 0;                 // first marker's slot in the caches
+  int parent_offset = 0;                // first parent marker's slot in the parent caches
   bool analytic = false;                // all angles from the analytic IK, away from gimbal lock
 };
 
@@ -131,6 +141,20 @@ class MarkerResidual : public ceres::CostFunction {
   const ChainProblem* problem_;
   int slot_;
   int n_theta_, n_axis_;
+};
+
+// `count` parent markers of one frame (consecutive slots), against the frame's parent correction:
+// read from the cache. One block for all of a frame's (fewer blocks, less of Ceres's overhead), or
+// one per marker with a robust loss, which applies per marker.
+class ParentResidual : public ceres::CostFunction {
+ public:
+  ParentResidual(const ChainProblem* problem, int slot, int count, int n_theta);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  const ChainProblem* problem_;
+  int slot_, count_;
+  int n_theta_;
 };
 
 class ChainProblem : public ceres::EvaluationCallback {
@@ -199,6 +223,7 @@ class ChainProblem : public ceres::EvaluationCallback {
     // first side's axes: each coordinate the mean of those the root joints give):
     //   q_k = D P_k a + (S - D) (A a + h0) + (I - S) c,
     // P_k a the first side's axis point of joint k (its two free coordinates, 0 along the axis).
+    parent_scale_.assign(sides_.size(), 1.0);
     mirror_map_.resize(sides_.size());
     mirror_offset_.assign(sides_.size(), Eigen::Vector3d::Zero());
     const int na = 2 * n_theta_;
@@ -242,6 +267,9 @@ class ChainProblem : public ceres::EvaluationCallback {
   }
   const std::vector<Side>& sides() const { return sides_; }
   int n_theta() const { return n_theta_; }
+  // per frame: the angles and, with the parent correction, its rotation vector
+  int stride() const { return n_theta_ + (parent_correction_ ? kParentDof : 0); }
+  void set_parent_correction(bool on) { parent_correction_ = on; }
 
   // Collects the usable frames; returns the skipped count per side.
   std::vector<int> CollectFrames(const MarkerTrial& rom, int first, int last, int step) {
@@ -280,22 +308,32 @@ class ChainProblem : public ceres::EvaluationCallback {
         }
         obs.T_P.matrix() = Eigen::umeyama(src, dst, false);
         obs.r_P = VectorFromRotation(obs.T_P.linear());
+        obs.c_P = dst.rowwise().mean();
+        for (size_t k = 0; k < seen.size(); ++k) {
+          obs.parent_p0.push_back(src.col(k));
+          obs.parent_y.push_back(dst.col(k));
+          obs.parent_sqrt_w.push_back(std::sqrt(markers_.weight(seen[k])));
+        }
         // the parent fit's residual: the marker noise (and skin motion) the chain's fit can reach
         if (seen.size() > 2) {
           parent_ssr_[s] += ((obs.T_P * src) - dst).squaredNorm();
           parent_dof_[s] += 3.0 * static_cast<double>(seen.size()) - 6.0;
         }
-        obs.theta_offset = static_cast<int>(frames_.size()) * n_theta_;
+        obs.theta_offset = static_cast<int>(frames_.size()) * stride();
         obs.cache_offset = slots_;
         slots_ += static_cast<int>(obs.markers.size());
+        obs.parent_offset = parent_slots_;
+        parent_slots_ += static_cast<int>(obs.parent_p0.size());
         frames_.push_back(std::move(obs));
       }
     }
-    theta_.assign(frames_.size() * n_theta_, 0.0);
-    theta_analytic_.assign(frames_.size() * n_theta_, 0.0);
+    theta_.assign(frames_.size() * stride(), 0.0);
+    theta_analytic_.assign(frames_.size() * stride(), 0.0);
     res_.assign(3 * slots_, 0.0);
-    jt_.assign(3 * slots_ * n_theta_, 0.0);
+    jt_.assign(3 * slots_ * stride(), 0.0);
     ja_.assign(3 * slots_ * 2 * n_theta_, 0.0);
+    parent_res_.assign(3 * parent_slots_, 0.0);
+    parent_jw_.assign(9 * parent_slots_, 0.0);
     return skipped;
   }
   int num_frames() const { return static_cast<int>(frames_.size()); }
@@ -587,11 +625,33 @@ class ChainProblem : public ceres::EvaluationCallback {
   // Back to the starting axes (the fallback fit).
   void ResetAxes() {
     axis_ = axis_start_;
+    for (const FrameObs& o : frames_) {
+      std::fill(&theta_[o.theta_offset + n_theta_], &theta_[o.theta_offset] + stride(), 0.0);
+    }
     evaluated_ = false;
+  }
+
+  // The parent markers weighed against the chain's as their noise compares (maximum likelihood
+  // with a noise level per group), from the current fit: the chain's RMS over what the parent's
+  // noise alone gives it (NoiseRms), at least 1. Soft tissue moves a real chain's markers far more
+  // than the parent's; weighed alike, the correction would turn the parent to follow it (on HDM05,
+  // 57 mm off the hip flexion axis). Returns whether a side's scale exceeds kParentScaleRefit.
+  bool UpdateParentScale() {
+    if (!parent_correction_) return false;
+    PrepareForEvaluation(false, false);
+    bool changed = false;
+    for (size_t s = 0; s < sides_.size(); ++s) {
+      const double noise = NoiseRms(static_cast<int>(s));
+      parent_scale_[s] = noise > 0.0 ? std::max(1.0, Rms(static_cast<int>(s)) / noise) : 1.0;
+      changed |= parent_scale_[s] > kParentScaleRefit;
+    }
+    evaluated_ = false;
+    return changed;
   }
 
   // Stage 2: axes and all angles together.
   ceres::Solver::Summary Solve(const AxisEstimationOptions& opt) {
+
     ceres::Problem::Options po;
     po.evaluation_callback = this;
     po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -612,7 +672,7 @@ class ChainProblem : public ceres::EvaluationCallback {
     }
     for (const FrameObs& o : frames_) {
       double* theta = &theta_[o.theta_offset];
-      problem.AddParameterBlock(theta, n_theta_);
+      problem.AddParameterBlock(theta, stride());
       ordering->AddElementToGroup(theta, 0);
       const Side& side = sides_[o.side];
       for (int k = 0; k < n_theta_; ++k) {
@@ -622,8 +682,14 @@ class ChainProblem : public ceres::EvaluationCallback {
       }
       for (size_t m = 0; m < o.markers.size(); ++m) {
         ceres::LossFunction* loss = opt.robust_loss > 0 ? new ceres::HuberLoss(opt.robust_loss) : nullptr;
-        problem.AddResidualBlock(new MarkerResidual(this, o.cache_offset + static_cast<int>(m), n_theta_, 2 * n_theta_),
+        problem.AddResidualBlock(new MarkerResidual(this, o.cache_offset + static_cast<int>(m), stride(), 2 * n_theta_),
                                  loss, theta, axis_.data());
+      }
+      const int n_parent = static_cast<int>(o.parent_p0.size());
+      const int per_block = opt.robust_loss > 0 ? 1 : n_parent;
+      for (int m = 0; parent_correction_ && m < n_parent; m += per_block) {
+        ceres::LossFunction* loss = opt.robust_loss > 0 ? new ceres::HuberLoss(opt.robust_loss) : nullptr;
+        problem.AddResidualBlock(new ParentResidual(this, o.parent_offset + m, per_block, n_theta_), loss, theta);
       }
     }
     const std::vector<int> held = HeldCoordinates(opt);
@@ -710,7 +776,9 @@ class ChainProblem : public ceres::EvaluationCallback {
   }
 
   const double* res(int slot) const { return &res_[3 * slot]; }
-  const double* jt(int slot) const { return &jt_[3 * slot * n_theta_]; }
+  const double* jt(int slot) const { return &jt_[3 * slot * stride()]; }
+  const double* parent_res(int slot) const { return &parent_res_[3 * slot]; }
+  const double* parent_jw(int slot) const { return &parent_jw_[9 * slot]; }
   const double* ja(int slot) const { return &ja_[3 * slot * 2 * n_theta_]; }
 
  private:
@@ -747,7 +815,7 @@ class ChainProblem : public ceres::EvaluationCallback {
         for (int k = 0; k < problem->n_theta_; ++k) {
           const double dtheta = 0.5 * (problem->Upper(obs->side, k) - problem->Lower(obs->side, k)) * std::cos(phi[k]);
           for (int row = 0; row < n; ++row) {
-            jacobian[k * n + row] = problem->jt_[(3 * obs->cache_offset + row) * problem->n_theta_ + k] * dtheta;
+            jacobian[k * n + row] = problem->jt_[(3 * obs->cache_offset + row) * problem->stride() + k] * dtheta;
           }
         }
       }
@@ -886,9 +954,37 @@ class ChainProblem : public ceres::EvaluationCallback {
   void EvaluateFrame(const FrameObs& o, const double* theta, bool jacobians) {
     const Side& side = sides_[o.side];
     for (int k = 0; k < n_theta_; ++k) theta_full_[side.joints[k]] = theta[k];
+    // the parent's pose: Arun's, turned by the frame's correction w about the parent markers'
+    // centroid c (world), R(w) (X_P p - c) + c. The parent's pose is a measurement with noise of its
+    // own: held at Arun's, the chain's angles absorb its rotation noise about c, which a fixed axis
+    // cannot, and the axes are pulled toward c (errors in variables). So w is estimated with the
+    // chain, against the parent markers' residuals as well (ParentResidual). Read from the frame's
+    // committed parameters, also when `theta` is a trial point of the angles alone (SolveFrame).
+    Eigen::Vector3d r_root = o.r_P, d_root = o.T_P.translation();
+    Eigen::Matrix3d R_root = o.T_P.linear(), R_w = Eigen::Matrix3d::Identity(), Jl_w = Eigen::Matrix3d::Identity();
+    if (parent_correction_) {
+      const Eigen::Map<const Eigen::Vector3d> w(&theta_[o.theta_offset + n_theta_]);
+      R_w = RotationFromVector(w);
+      Jl_w = LeftJacobianSO3(w);
+      R_root = R_w * o.T_P.linear();
+      r_root = VectorFromRotation(R_root);
+      d_root = R_w * (o.T_P.translation() - o.c_P) + o.c_P;
+      // the parent markers' residuals and their derivatives in w: d (R(w) v) / d w = -[R(w) v]x Jl(w)
+      for (size_t m = 0; m < o.parent_p0.size(); ++m) {
+        const Eigen::Vector3d v = R_w * (o.T_P * o.parent_p0[m] - o.c_P);
+        const double sqrt_w = o.parent_sqrt_w[m] * parent_scale_[o.side];
+        const int slot = o.parent_offset + static_cast<int>(m);
+        Eigen::Map<Eigen::Vector3d> res(&parent_res_[3 * slot]);
+        res = sqrt_w * (v + o.c_P - o.parent_y[m]);
+        if (jacobians) {
+          Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> jw(&parent_jw_[9 * slot]);
+          jw = -sqrt_w * Hat(v) * Jl_w;
+        }
+      }
+    }
     // only the side's links: the rest of the body does not move its markers. Non-mocap joints on
     // the chain (wrists) stay at 0; the parent's own path is at 0 so E_parent = I
-    UpdateKinematicsOfLinks(model_, o.r_P, o.T_P.translation(), theta_full_, links_[o.side], ws_);
+    UpdateKinematicsOfLinks(model_, r_root, d_root, theta_full_, links_[o.side], ws_);
     const int K = static_cast<int>(o.markers.size());
     points_.resize(K);
     for (int m = 0; m < K; ++m) {
@@ -914,7 +1010,14 @@ class ChainProblem : public ceres::EvaluationCallback {
       const double sqrt_w = std::sqrt(markers_.weight(i));  // the residual is sqrt(w_i) (h_i - y_i)
       const Eigen::Vector3d r = sqrt_w * (p_.segment<3>(3 * m) - o.y[m]);
       std::copy(r.data(), r.data() + 3, &res_[3 * slot]);
-      const Eigen::Matrix3d R_world_E = o.T_P.linear() * ws_.E[points_[m].link].linear();
+      const Eigen::Matrix3d R_world_E = R_root * ws_.E[points_[m].link].linear();
+      if (parent_correction_) {
+        // the marker turns with the parent's correction about c
+        const Eigen::Matrix3d Jw = -sqrt_w * Hat(p_.segment<3>(3 * m) - o.c_P) * Jl_w;
+        for (int row = 0; row < 3; ++row) {
+          for (int c = 0; c < kParentDof; ++c) jt_[(3 * slot + row) * stride() + n_theta_ + c] = Jw(row, c);
+        }
+      }
       // a mirrored side: the parameters are the first side's, through the map d q_k / d a
       Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 2 * kMaxChainJoints> Jmirror;
       if (side.mirrored) Jmirror.setZero(3, 2 * n_theta_);
@@ -922,7 +1025,7 @@ class ChainProblem : public ceres::EvaluationCallback {
         const int j = side.joints[k];
         Eigen::Matrix<double, 3, 2> Ja = J_.block<3, 2>(3 * m, n_theta_ + 2 * k);
         Ja += R_world_E * d0_[(i * sides_.size() + o.side) * n_theta_ + k];
-        for (int row = 0; row < 3; ++row) jt_[(3 * slot + row) * n_theta_ + k] = sqrt_w * J_(3 * m + row, k);
+        for (int row = 0; row < 3; ++row) jt_[(3 * slot + row) * stride() + k] = sqrt_w * J_(3 * m + row, k);
         if (side.mirrored) {
           // d marker / d q_k is Ja in q_k's free coordinates and 0 along the axis
           const auto free = model_.joint(j).free_axes();
@@ -960,7 +1063,11 @@ class ChainProblem : public ceres::EvaluationCallback {
   std::vector<double> parent_ssr_, parent_dof_;  // per side: the parent fits' squared residuals, degrees of freedom
   Eigen::VectorXd theta_full_, frame_res_, phi_;
   int slots_ = 0;
-  std::vector<double> res_, jt_, ja_;  // per marker slot: 3, 3 x n_theta, 3 x 2 n_theta (row-major)
+  std::vector<double> res_, jt_, ja_;  // per marker slot: 3, 3 x stride, 3 x 2 n_theta (row-major)
+  int parent_slots_ = 0;
+  std::vector<double> parent_res_, parent_jw_;  // per parent marker slot: 3, 3 x 3 (row-major)
+  bool parent_correction_ = true;
+  std::vector<double> parent_scale_;  // per side: the parent residuals' scale (UpdateParentScale)
   std::vector<Eigen::Vector3d> p0_;
   std::vector<Eigen::Matrix<double, 3, 2>> d0_;
   std::vector<BodyPoint> points_;
@@ -983,6 +1090,25 @@ bool MarkerResidual::Evaluate(double const* const* /*parameters*/, double* resid
   if (jacobians) {
     if (jacobians[0]) std::copy(problem_->jt(slot_), problem_->jt(slot_) + 3 * n_theta_, jacobians[0]);
     if (jacobians[1]) std::copy(problem_->ja(slot_), problem_->ja(slot_) + 3 * n_axis_, jacobians[1]);
+  }
+  return true;
+}
+
+ParentResidual::ParentResidual(const ChainProblem* problem, int slot, int count, int n_theta)
+    : problem_(problem), slot_(slot), count_(count), n_theta_(n_theta) {
+  set_num_residuals(3 * count);
+  mutable_parameter_block_sizes()->push_back(n_theta + kParentDof);
+}
+
+bool ParentResidual::Evaluate(double const* const* /*parameters*/, double* residuals, double** jacobians) const {
+  std::copy(problem_->parent_res(slot_), problem_->parent_res(slot_) + 3 * count_, residuals);
+  if (jacobians && jacobians[0]) {
+    // (3 count) x (n_theta + 3), row-major: 0 in the angles, the cached blocks in the correction
+    const int n = n_theta_ + kParentDof;
+    for (int row = 0; row < 3 * count_; ++row) {
+      for (int k = 0; k < n_theta_; ++k) jacobians[0][row * n + k] = 0.0;
+      for (int c = 0; c < kParentDof; ++c) jacobians[0][row * n + n_theta_ + c] = problem_->parent_jw(slot_)[3 * row + c];
+    }
   }
   return true;
 }
@@ -1080,6 +1206,13 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
       try {
         const auto t0 = std::chrono::steady_clock::now();
         ChainProblem problem(model, problems[p], markers, zero, theta_ref, opt.limit_margin_deg / kRadToDeg);
+        // the parent's rotation estimated with the chains named (a symmetric pair: either side named)
+        bool correct = false;
+        for (const Side& side : problems[p]) {
+          correct |= std::find(opt.parent_correction.begin(), opt.parent_correction.end(), ChainName(side.chain)) !=
+                     opt.parent_correction.end();
+        }
+        problem.set_parent_correction(correct);
         const std::vector<int> skipped = problem.CollectFrames(rom, first, last, opt.frame_step);
         const int unknowns = 2 * problem.n_theta();
         const int num_sides = static_cast<int>(problem.sides().size());
@@ -1146,6 +1279,12 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
         problem.ResolveOutlierFrames(init_outlier);
         ceres::Solver::Summary summary = problem.Solve(opt);
         int iterations = static_cast<int>(summary.iterations.size());
+        if (problem.UpdateParentScale()) {
+          // a chain far above its parent's noise (soft tissue): solved again with the parent's
+          // markers weighed as the noise levels compare
+          summary = problem.Solve(opt);
+          iterations += static_cast<int>(summary.iterations.size());
+        }
         int restarts = 0;
         const bool first_ok = all_near_noise();
         if (problem.ResolveOutlierFrames(outlier) > 0) {

@@ -73,6 +73,20 @@ struct AxisEstimationOptions {
   /// initialisation (steps 1-3 below), so the prior counts for more where the markers fit worse
   /// (soft tissue in real trials) and for almost nothing on clean data.
   double marker_sigma = 0.0;
+  /// Chains (ChainName) whose parent's rotation in each frame is estimated with the chain: a
+  /// correction of Arun's fit about the parent markers' centroid, with the parent markers'
+  /// residuals in the problem, rather than Arun's fit held exact. Held, the parent's marker noise
+  /// turns the parent about that centroid in every frame; the chain's angles absorb the turn, which
+  /// a fixed axis cannot, and the axes are pulled toward the centroid (errors in variables). Measured
+  /// on a random performer (seed 31) with 1 mm of noise on the parent's markers alone, the mean axis
+  /// error over 3 draws held / estimated: waist (torso chain, its pelvis 0.5 m below the torso's
+  /// markers) 2.2 / 0.5 mm, hips (legs, a 3-marker pelvis) 0.6 / < 0.25 mm, arms 0.3 mm and head
+  /// < 0.25 mm held, whose range of motion dwarfs the parent's noise. The estimate adds 3 unknowns
+  /// per frame: all six chains cost 1.6 times the calibration's CPU time, these three 1.2 times.
+  /// A chain whose RMS is more than 1.25 times what its parent's noise alone would give it (soft
+  /// tissue on real limbs) is solved again with the parent's markers weighed up by that ratio, so
+  /// that the correction follows the parent's noise, not the chain's skin motion.
+  std::vector<std::string> parent_correction = {"torso", "left_leg", "right_leg"};
   /// Joints (model names) whose axis location is not estimated: kept where the model has it.
   std::vector<std::string> held_joints;
   std::function<void(const std::string&)> progress;  ///< called with a line per chain as it finishes

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -25,10 +26,16 @@ constexpr double kJointRmsTarget = 0.3 * kDeg;
 // Seeds in ctest; frames at 60 Hz keep the suite short (the benchmark sweeps at 120 Hz).
 constexpr int kSeeds = 20;
 constexpr double kTestRate = 60.0;
-// At 1 mm noise (no target in the issue): bounds a little above the worst seen over 40 seeds by the
-// benchmark sweep.
-constexpr double kOneMmAxisLimit = 3.0 * kMm;
-constexpr double kOneMmJointRmsLimit = 0.8 * kDeg;
+// At 1 mm noise (no target in the issue): the benchmark's sweep over 40 seeds at 120 Hz
+// (BM_SeedSweep/1000/40) gives a worst axis of 1.43 mm (seed 2, waist_roll) and a worst joint RMS
+// of 0.34 deg (seed 2); at the test's 60 Hz a fit has half the frames, so sqrt 2 times the spread:
+// the axis limit is 2.0 mm (1.43 sqrt 2). Held exact, the parents' Arun poses gave 3.55 mm on
+// seed 31 (ParentMarkerNoiseDoesNotPullTheAxes), which this test runs too. The joint RMS is mostly
+// the per-frame IK's own noise, which the frame rate does not change: 0.5 deg, 1.5 times the worst.
+constexpr double kOneMmAxisLimit = 2.0 * kMm;
+constexpr double kOneMmJointRmsLimit = 0.5 * kDeg;
+// The noise on the parent's markers alone (ParentMarkerNoiseDoesNotPullTheAxes).
+constexpr double kParentNoise = 1.0 * kMm;
 // The automatic window is a part of the stand whose mean sway tilts B a little.
 constexpr double kAutomaticWindowAxisLimit = 1.5 * kMm;
 // --symmetric against not, on a symmetric performer: the same or better, up to estimation noise.
@@ -148,7 +155,7 @@ TEST(Calibration, CmuMarkerSet) {
 }
 
 TEST(Calibration, OneMillimetreNoise) {
-  for (int seed = 1; seed <= 5; ++seed) {
+  for (int seed : {1, 2, 3, 4, 5, 31}) {
     const SyntheticSessionOptions so = Session(seed, 1.0 * kMm);
     const SyntheticSession s = MakeSyntheticSession(KinematicModel::Db(), so);
     const PerformerModel est = CalibrateSession(s, Options(so, s));
@@ -159,6 +166,65 @@ TEST(Calibration, OneMillimetreNoise) {
     EXPECT_LE(a.joint_rms, kOneMmJointRmsLimit) << "seed " << seed;
     EXPECT_TRUE(a.all_converged) << "seed " << seed;
   }
+}
+
+// Errors in variables: each chain's parent (torso or pelvis) is posed by Arun's fit of its own
+// markers, whose noise turns it about their centroid in every frame. Held exact, the chain's angles
+// absorb that turn, a fixed axis cannot, and the axes are pulled toward the centroid: with 1 mm of
+// noise on the torso's markers alone, the waist's roll axis of seed 31 (the worst of the benchmark's
+// 40 seeds at 1 mm then, 3.55 mm) comes out 2.2 mm high on average over these draws, whatever the
+// draw. With the parent's rotation estimated with the chain (AxisEstimationOptions::
+// parent_correction), 0.67 mm. The mean error over the draws (the bias, the draws' own spread
+// divided by sqrt 3) is bounded by the 1 mm axis target of the 0.2 mm case: a bias alone must not
+// use it up.
+TEST(Calibration, ParentMarkerNoiseDoesNotPullTheAxes) {
+  const KinematicModel db = KinematicModel::Db();
+  SyntheticSessionOptions so = Session(31, 0.0);
+  so.free_seconds = 0.0;
+  const SyntheticSession clean = MakeSyntheticSession(db, so);
+  const KinematicModel& t = clean.truth.kinematics;
+  constexpr int kDraws = 3;
+  std::vector<SyntheticSession> noisy(kDraws, clean);
+  for (int draw = 0; draw < kDraws; ++draw) {
+    std::mt19937_64 rng(100 + draw);
+    std::normal_distribution<double> noise(0.0, kParentNoise);
+    MarkerTrial& rom = noisy[draw].rom.markers;
+    for (Eigen::Matrix3Xd& frame : rom.frames) {
+      for (int m = 0; m < rom.num_markers(); ++m) {
+        const int i = clean.truth.MarkerIndex(rom.labels[m]);
+        if (clean.truth.markers[i].part != BodyPart::kTorso || !frame.col(m).allFinite()) continue;
+        for (int c = 0; c < 3; ++c) frame(c, m) += noise(rng);
+      }
+    }
+  }
+  // the largest mean axis error over the draws (m), its joint, and the waist roll axis's mean error
+  auto bias = [&](bool parent_correction, std::string& worst_joint, Eigen::Vector3d& roll) {
+    std::vector<Eigen::Vector3d> mean(t.num_joints(), Eigen::Vector3d::Zero());
+    for (const SyntheticSession& s : noisy) {
+      CalibrationOptions o = Options(so, s);
+      if (!parent_correction) o.axes.parent_correction.clear();
+      const PerformerModel est = CalibrateSession(s, o);
+      for (int j = 0; j < t.num_joints(); ++j) {
+        if (t.joint(j).mocap) mean[j] += (est.kinematics.joint(j).q_B - t.joint(j).q_B) / kDraws;
+      }
+    }
+    double worst = 0.0;
+    for (int j = 0; j < t.num_joints(); ++j) {
+      if (mean[j].norm() > worst) worst = mean[j].norm(), worst_joint = t.joint(j).name;
+    }
+    roll = mean[t.JointIndex("waist_roll")];
+    return worst;
+  };
+  std::string joint, held_joint;
+  Eigen::Vector3d roll, held_roll;
+  const double worst = bias(true, joint, roll), held = bias(false, held_joint, held_roll);
+  std::printf("1 mm noise on the torso's markers, mean over %d draws: largest axis error %.3f mm (%s), waist_roll "
+              "(%.2f, %.2f, %.2f) mm; with the parent's Arun pose held: %.3f mm (%s), waist_roll (%.2f, %.2f, %.2f) mm\n",
+              kDraws, worst / kMm, joint.c_str(), roll.x() / kMm, roll.y() / kMm, roll.z() / kMm, held / kMm,
+              held_joint.c_str(), held_roll.x() / kMm, held_roll.y() / kMm, held_roll.z() / kMm);
+  EXPECT_LT(worst, kAxisTarget) << joint;
+  // the case shows the defect: held, the parent's noise biases the axes beyond the target
+  EXPECT_GT(held, kAxisTarget) << held_joint;
 }
 
 TEST(Calibration, TPoseReference) {
