@@ -82,7 +82,7 @@ struct AxisEstimationOptions {
   /// error over 3 draws held / estimated: waist (torso chain, its pelvis 0.5 m below the torso's
   /// markers) 2.2 / 0.5 mm, hips (legs, a 3-marker pelvis) 0.6 / < 0.25 mm, arms 0.3 mm and head
   /// < 0.25 mm held, whose range of motion dwarfs the parent's noise. The estimate adds 3 unknowns
-  /// per frame: all six chains cost 1.6 times the calibration's CPU time, these three 1.2 times.
+  /// per frame: all six chains cost 1.6 times the calibration's CPU time, these three 1.2-1.4 times.
   /// A chain whose RMS is more than 1.25 times what its parent's noise alone would give it (soft
   /// tissue on real limbs) is solved again with the parent's markers weighed up by that ratio, so
   /// that the correction follows the parent's noise, not the chain's skin motion.
