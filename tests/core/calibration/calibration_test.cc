@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -25,10 +26,16 @@ constexpr double kJointRmsTarget = 0.3 * kDeg;
 // Seeds in ctest; frames at 60 Hz keep the suite short (the benchmark sweeps at 120 Hz).
 constexpr int kSeeds = 20;
 constexpr double kTestRate = 60.0;
-// At 1 mm noise (no target in the issue): bounds a little above the worst seen over 40 seeds by the
-// benchmark sweep.
-constexpr double kOneMmAxisLimit = 3.0 * kMm;
-constexpr double kOneMmJointRmsLimit = 0.8 * kDeg;
+// At 1 mm noise (no target in the issue): the benchmark's sweep over 40 seeds at 120 Hz
+// (BM_SeedSweep/1000/40) gives a worst axis of 1.43 mm (seed 2, waist_roll) and a worst joint RMS
+// of 0.34 deg (seed 2); at the test's 60 Hz a fit has half the frames, so sqrt 2 times the spread:
+// the axis limit is 2.0 mm (1.43 sqrt 2). Held exact, the parents' Arun poses gave 3.55 mm on
+// seed 31 (ParentMarkerNoiseDoesNotPullTheAxes), which this test runs too. The joint RMS is mostly
+// the per-frame IK's own noise, which the frame rate does not change: 0.5 deg, 1.5 times the worst.
+constexpr double kOneMmAxisLimit = 2.0 * kMm;
+constexpr double kOneMmJointRmsLimit = 0.5 * kDeg;
+// The noise on the parent's markers alone (ParentMarkerNoiseDoesNotPullTheAxes).
+constexpr double kParentNoise = 1.0 * kMm;
 // The automatic window is a part of the stand whose mean sway tilts B a little.
 constexpr double kAutomaticWindowAxisLimit = 1.5 * kMm;
 // --symmetric against not, on a symmetric performer: the same or better, up to estimation noise.
@@ -39,6 +46,9 @@ constexpr double kSymmetricBetweenTolerance = 1.0 * kMm;
 // A pelvis off-centre against the shoulder markers (B's origin): 2 cm, as a performer standing with
 // the trunk shifted sideways, or with the acromion markers placed off-centre, may have it.
 constexpr double kPelvisShift = 0.02;
+// A pelvis tilted sideways (HDM05's performer stands with 5.7 deg) or turned against the shoulders.
+constexpr double kPelvisTilt = 6.0 * kDeg;
+constexpr double kPelvisTurn = 6.0 * kDeg;
 
 struct Accuracy {
   double axis = 0.0;  // worst axis-location error over the mocap joints (m)
@@ -145,7 +155,7 @@ TEST(Calibration, CmuMarkerSet) {
 }
 
 TEST(Calibration, OneMillimetreNoise) {
-  for (int seed = 1; seed <= 5; ++seed) {
+  for (int seed : {1, 2, 3, 4, 5, 31}) {
     const SyntheticSessionOptions so = Session(seed, 1.0 * kMm);
     const SyntheticSession s = MakeSyntheticSession(KinematicModel::Db(), so);
     const PerformerModel est = CalibrateSession(s, Options(so, s));
@@ -156,6 +166,65 @@ TEST(Calibration, OneMillimetreNoise) {
     EXPECT_LE(a.joint_rms, kOneMmJointRmsLimit) << "seed " << seed;
     EXPECT_TRUE(a.all_converged) << "seed " << seed;
   }
+}
+
+// Errors in variables: each chain's parent (torso or pelvis) is posed by Arun's fit of its own
+// markers, whose noise turns it about their centroid in every frame. Held exact, the chain's angles
+// absorb that turn, a fixed axis cannot, and the axes are pulled toward the centroid: with 1 mm of
+// noise on the torso's markers alone, the waist's roll axis of seed 31 (the worst of the benchmark's
+// 40 seeds at 1 mm then, 3.55 mm) comes out 2.2 mm high on average over these draws, whatever the
+// draw. With the parent's rotation estimated with the chain (AxisEstimationOptions::
+// parent_correction), 0.67 mm. The mean error over the draws (the bias, the draws' own spread
+// divided by sqrt 3) is bounded by the 1 mm axis target of the 0.2 mm case: a bias alone must not
+// use it up.
+TEST(Calibration, ParentMarkerNoiseDoesNotPullTheAxes) {
+  const KinematicModel db = KinematicModel::Db();
+  SyntheticSessionOptions so = Session(31, 0.0);
+  so.free_seconds = 0.0;
+  const SyntheticSession clean = MakeSyntheticSession(db, so);
+  const KinematicModel& t = clean.truth.kinematics;
+  constexpr int kDraws = 3;
+  std::vector<SyntheticSession> noisy(kDraws, clean);
+  for (int draw = 0; draw < kDraws; ++draw) {
+    std::mt19937_64 rng(100 + draw);
+    std::normal_distribution<double> noise(0.0, kParentNoise);
+    MarkerTrial& rom = noisy[draw].rom.markers;
+    for (Eigen::Matrix3Xd& frame : rom.frames) {
+      for (int m = 0; m < rom.num_markers(); ++m) {
+        const int i = clean.truth.MarkerIndex(rom.labels[m]);
+        if (clean.truth.markers[i].part != BodyPart::kTorso || !frame.col(m).allFinite()) continue;
+        for (int c = 0; c < 3; ++c) frame(c, m) += noise(rng);
+      }
+    }
+  }
+  // the largest mean axis error over the draws (m), its joint, and the waist roll axis's mean error
+  auto bias = [&](bool parent_correction, std::string& worst_joint, Eigen::Vector3d& roll) {
+    std::vector<Eigen::Vector3d> mean(t.num_joints(), Eigen::Vector3d::Zero());
+    for (const SyntheticSession& s : noisy) {
+      CalibrationOptions o = Options(so, s);
+      if (!parent_correction) o.axes.parent_correction.clear();
+      const PerformerModel est = CalibrateSession(s, o);
+      for (int j = 0; j < t.num_joints(); ++j) {
+        if (t.joint(j).mocap) mean[j] += (est.kinematics.joint(j).q_B - t.joint(j).q_B) / kDraws;
+      }
+    }
+    double worst = 0.0;
+    for (int j = 0; j < t.num_joints(); ++j) {
+      if (mean[j].norm() > worst) worst = mean[j].norm(), worst_joint = t.joint(j).name;
+    }
+    roll = mean[t.JointIndex("waist_roll")];
+    return worst;
+  };
+  std::string joint, held_joint;
+  Eigen::Vector3d roll, held_roll;
+  const double worst = bias(true, joint, roll), held = bias(false, held_joint, held_roll);
+  std::printf("1 mm noise on the torso's markers, mean over %d draws: largest axis error %.3f mm (%s), waist_roll "
+              "(%.2f, %.2f, %.2f) mm; with the parent's Arun pose held: %.3f mm (%s), waist_roll (%.2f, %.2f, %.2f) mm\n",
+              kDraws, worst / kMm, joint.c_str(), roll.x() / kMm, roll.y() / kMm, roll.z() / kMm, held / kMm,
+              held_joint.c_str(), held_roll.x() / kMm, held_roll.y() / kMm, held_roll.z() / kMm);
+  EXPECT_LT(worst, kAxisTarget) << joint;
+  // the case shows the defect: held, the parent's noise biases the axes beyond the target
+  EXPECT_GT(held, kAxisTarget) << held_joint;
 }
 
 TEST(Calibration, TPoseReference) {
@@ -241,6 +310,60 @@ TEST(Calibration, SymmetricLegsMirrorAboutThePelvisNotTheShoulders) {
     std::string problems;
     for (const std::string& p : judged.problems) problems += p + "; ";
     EXPECT_TRUE(judged.plausible()) << pose << ": " << problems;
+  }
+}
+
+// --symmetric on a performer whose sides mirror each other about a pelvis tilted sideways (one hip
+// higher, as HDM05's performer stands: 5.7 deg) or turned against the trunk (B, from the shoulder
+// markers): the hips are mirrored about the pelvis's own plane, from its markers, and each leg as
+// the other relative to its hip, so the hips land on the truth, not at one height or one depth.
+// The hips are ball joints (their two axes meet at the hip's centre, the point mirrored).
+TEST(Calibration, SymmetricLegsMirrorAboutATiltedOrTurnedPelvis) {
+  const KinematicModel db = KinematicModel::Db();
+  const struct {
+    const char* what;
+    Eigen::Vector3d rotation;
+  } pelvises[] = {{"tilted", Eigen::Vector3d(kPelvisTilt, 0.0, 0.0)},
+                  {"turned", Eigen::Vector3d(0.0, 0.0, kPelvisTurn)},
+                  {"tilted and turned", Eigen::Vector3d(-kPelvisTilt, 0.0, kPelvisTurn)}};
+  for (const auto& pelvis : pelvises) {
+    SyntheticSessionOptions so = Session(3, 0.2 * kMm);
+    so.variation.symmetric = true;
+    PerformerShape shape = RandomPerformerShape(db, so.seed, so.variation);
+    for (const char* hip : {"l_hip_flex", "l_hip_abd", "r_hip_flex", "r_hip_abd"}) shape.axis_offset[hip].setZero();
+    shape.pelvis_rotation = pelvis.rotation;
+    so.shape = shape;
+    const SyntheticSession s = MakeSyntheticSession(db, so);
+    const KinematicModel& t = s.truth.kinematics;
+    const Eigen::Vector3d hip_l = t.joint(t.JointIndex("l_hip_abd")).q_B, hip_r = t.joint(t.JointIndex("r_hip_abd")).q_B;
+    const Eigen::Vector3d flex_l = t.joint(t.JointIndex("l_hip_flex")).q_B, flex_r = t.joint(t.JointIndex("r_hip_flex")).q_B;
+    // the hips differ in height (tilt) or depth (turn) by far more than the target
+    EXPECT_GT(std::max(std::abs(hip_l.z() - hip_r.z()), std::abs(flex_l.x() - flex_r.x())), 10.0 * kAxisTarget)
+        << pelvis.what;
+    CalibrationOptions o = Options(so, s);
+    const Accuracy free = Measure(CalibrateSession(s, o), s);
+    o.axes.symmetric = true;
+    const LabelledMarkers lm = LabelsFromModel(s.truth, s.rom.markers, "LSHO", "RSHO");
+    CalibrationNotes notes;
+    const PerformerModel est = Calibrate(db, s.zero.markers, lm, s.rom.markers, lm, o, &notes);
+    const Accuracy sym = Measure(est, s);
+    const ModelAssessment judged = AssessModel(est, notes.noise);
+    const Eigen::Vector3d est_l = est.kinematics.joint(t.JointIndex("l_hip_abd")).q_B;
+    const Eigen::Vector3d est_r = est.kinematics.joint(t.JointIndex("r_hip_abd")).q_B;
+    std::printf("pelvis %s: worst axis %.3f mm (%s) without --symmetric, %.3f mm (%s) with; joint RMS %.3f / %.3f deg; "
+                "hip_abd y, z %.1f, %.1f / %.1f, %.1f mm (truth %.1f, %.1f / %.1f, %.1f); hip_flex x %.1f / %.1f mm "
+                "(truth %.1f / %.1f)\n", pelvis.what, free.axis / kMm, free.worst_joint.c_str(), sym.axis / kMm,
+                sym.worst_joint.c_str(), free.joint_rms / kDeg, sym.joint_rms / kDeg, est_l.y() / kMm, est_l.z() / kMm,
+                est_r.y() / kMm, est_r.z() / kMm, hip_l.y() / kMm, hip_l.z() / kMm, hip_r.y() / kMm, hip_r.z() / kMm,
+                est.kinematics.joint(t.JointIndex("l_hip_flex")).q_B.x() / kMm,
+                est.kinematics.joint(t.JointIndex("r_hip_flex")).q_B.x() / kMm, flex_l.x() / kMm, flex_r.x() / kMm);
+    EXPECT_LT(sym.axis, kAxisTarget) << pelvis.what << ": " << sym.worst_joint;
+    EXPECT_LE(sym.axis, free.axis + kSymmetricTolerance) << pelvis.what;
+    EXPECT_LE(sym.joint_rms, free.joint_rms + kSymmetricJointTolerance) << pelvis.what;
+    EXPECT_TRUE(sym.all_converged) << pelvis.what;
+    std::string problems;
+    for (const std::string& p : judged.problems) problems += p + "; ";
+    EXPECT_TRUE(judged.plausible()) << pelvis.what << ": " << problems;
   }
 }
 
