@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
   flags.Double("singularity-damping", &config.ik.singularity_damping,
                "gain of the continuity prior near a gimbal lock (0: off): of near-equivalent solutions "
                "the one nearest the previous frame", 0, 100);
+  flags.Double("singularity-release", &config.ik.singularity_release_time,
+               "seconds over which the prior's hold fades after a joint leaves its lock (0: with the "
+               "conditioning alone)", 0, 10);
   flags.Double("continuity-step", &config.ik.continuity_step,
                "random-walk prior: a joint step of this (rad) costs one marker off by the RMS residual (0: off)", 0,
                10);

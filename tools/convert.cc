@@ -42,6 +42,10 @@ joints in the model's order (rad).
   --singularity-conditioning E
                      where the prior acts: the joint's smallest axis singular value below E, in
                      (0, 1) (default 0.2: the shoulder within 16 deg of 90 deg abduction)
+  --singularity-release S
+                     the prior's hold fades in time, over about S seconds after the joint leaves
+                     the lock, so that a held split is let go over several frames, not in one
+                     (default 0.05; 0: the hold follows the conditioning alone)
   --continuity-step RAD
                      random-walk prior on every joint: a step of RAD between frames costs as much
                      as one marker off by the RMS residual (default 0.25; 0 turns it off)
@@ -78,6 +82,7 @@ int main(int argc, char** argv) {
   double max_rms_mm = 50.0;
   double singularity_damping = mimic::IkOptions{}.singularity_damping;
   double singularity_conditioning = mimic::IkOptions{}.singularity_conditioning;
+  double singularity_release = mimic::IkOptions{}.singularity_release_time;
   double continuity_step = mimic::IkOptions{}.continuity_step;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -129,6 +134,15 @@ int main(int argc, char** argv) {
       singularity_conditioning = std::strtod(v.c_str(), &end);
       if (end == v.c_str() || *end != '\0' || !(singularity_conditioning > 0.0 && singularity_conditioning < 1.0)) {
         std::cerr << "mimic-convert: --singularity-conditioning: expected a number in (0, 1), got '" << v << "'\n";
+        return 2;
+      }
+    }
+    else if (a == "--singularity-release") {
+      const std::string v = value();
+      char* end = nullptr;
+      singularity_release = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(singularity_release >= 0.0) || !std::isfinite(singularity_release)) {
+        std::cerr << "mimic-convert: --singularity-release: expected a number of seconds >= 0, got '" << v << "'\n";
         return 2;
       }
     }
@@ -212,6 +226,7 @@ int main(int argc, char** argv) {
     options.max_rms_residual = max_rms_mm * 1e-3;
     options.singularity_damping = singularity_damping;
     options.singularity_conditioning = singularity_conditioning;
+    options.singularity_release_time = singularity_release;
     options.continuity_step = continuity_step;
     const mimic::ConvertedTrial c = mimic::ConvertTrial(model, trial, columns, options, Progress);
     mimic::WriteJointsCsv(c, trial, model.kinematics, out);

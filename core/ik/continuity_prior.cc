@@ -10,6 +10,13 @@
 #include "core/kinematics/twist.h"
 
 namespace mimic {
+namespace {
+
+// The largest hold carried from a frame to the next: its row weighs at most 999 K sigma^2.
+constexpr double kMaxCarriedHold = 0.999;
+
+}  // namespace
+
 std::vector<ThreeAxisJoint> FindThreeAxisJoints(const KinematicModel& model) {
   std::vector<ThreeAxisJoint> out;
   for (int l = 0; l < model.num_links(); ++l) {
@@ -85,6 +92,8 @@ ContinuityPrior::ContinuityPrior(MarkerResidual& residual, const std::vector<Thr
     }
     groups_.push_back(std::move(g));
   }
+  hold_.assign(groups_.size(), 0.0);
+  hold_accepted_.assign(groups_.size(), 0.0);
 }
 
 double ContinuityPrior::Conditioning(int gi, const double* x, Eigen::Vector3d* v) const {
@@ -103,22 +112,40 @@ double ContinuityPrior::Conditioning(int gi, const double* x, Eigen::Vector3d* v
   return std::sqrt(std::max(eig.eigenvalues()[0], 0.0));
 }
 
-int ContinuityPrior::Apply(const double* x_reference) {
+int ContinuityPrior::Apply(const double* x_reference, double carry) {
+  carry = std::clamp(carry, 0.0, 1.0);
   int applied = 0;
   for (int gi = 0; gi < num_joints(); ++gi) {
     const Group& g = groups_[gi];
+    hold_[gi] = 0.0;
+    if (gain_ <= 0.0) continue;
     Eigen::Vector3d v;
     const double sigma = Conditioning(gi, x_reference, &v);
-    if (gain_ <= 0.0 || sigma >= conditioning_) continue;
+    const double sigma2 = sigma * sigma;
+    // the hold of the conditioning near the lock, and the one carried from the last accepted frame
+    const double damping = sigma < conditioning_ ? gain_ * (conditioning_ * conditioning_ - sigma2) : 0.0;
+    const double hold_sigma = damping > 0.0 ? damping / (damping + sigma2) : 0.0;
+    const double hold_carried = std::min(carry * hold_accepted_[gi], kMaxCarriedHold);
+    hold_[gi] = std::max(hold_sigma, hold_carried);
+    if (hold_[gi] <= 0.0) continue;
     double K = 0.0;
     for (int i : residual_->used()) K += g.r2[i];
     if (K <= 0.0) continue;
-    const double s = std::sqrt(gain_ * K * (conditioning_ * conditioning_ - sigma * sigma));
+    // s^2 = gain K (epsilon^2 - sigma^2) near the lock, K sigma^2 h / (1 - h) where the carried
+    // hold is the larger
+    const double s2 = hold_sigma >= hold_carried ? K * damping : K * sigma2 * hold_carried / (1.0 - hold_carried);
     const Eigen::Vector3d reference(x_reference[g.unknowns[0]], x_reference[g.unknowns[1]], x_reference[g.unknowns[2]]);
-    residual_->SetLinearPrior(gi, g.unknowns, s * v, reference);
+    residual_->SetLinearPrior(gi, g.unknowns, std::sqrt(s2) * v, reference);
     ++applied;
   }
   return applied;
+}
+
+void ContinuityPrior::Accept() { hold_accepted_ = hold_; }
+
+void ContinuityPrior::Reset() {
+  std::fill(hold_.begin(), hold_.end(), 0.0);
+  std::fill(hold_accepted_.begin(), hold_accepted_.end(), 0.0);
 }
 
 void ContinuityPrior::NearestBranch(const double* x_reference, double* x) {

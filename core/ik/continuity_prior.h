@@ -25,11 +25,23 @@
 /// far from the lock (sigma >= epsilon) the problem is the paper's Eq. 9-10 unchanged. For DB's
 /// shoulder sigma = sqrt(1 - |sin abd|): 0.2 is 73.7 deg (or 106.3 deg) of abduction.
 ///
+/// Letting go of a held lag. Under the prior, each frame keeps the share h = s^2 / (s^2 + K sigma^2)
+/// of the distance along v between the previous frame's split and the one the markers alone would
+/// take (K sigma^2: the markers' curvature along v), h_sigma = gain (epsilon^2 - sigma^2) /
+/// (gain (epsilon^2 - sigma^2) + sigma^2) near the lock. Held there while the arm moves along v (or
+/// the torso turns against it), the estimate's split falls behind; when the arm then leaves the lock
+/// in a few frames, h_sigma drops to 0 and the whole lag would be let go in one frame: a flip.
+/// So the hold may only fade in time: h = max(h_sigma, h_previous exp(-dt / release_time)),
+/// h_previous that of the last accepted frame (Accept), dt the time since it, and where the carried
+/// share is the larger the row's weight is s^2 = K sigma^2 h / (1 - h). A lag is then let go at most
+/// by the share 1 - h per frame, over about release_time. Only a joint that was held (near its lock
+/// within the last few release times) is affected: away from the locks the problem is unchanged.
+///
 /// The re-initialiser (Section 6, pose_initializer.h) splits the angles of a locked joint
 /// arbitrarily; NearestBranch re-splits them, and chooses between the two Euler solutions, nearest
 /// the previous frame, so that a re-initialisation does not flip either.
 ///
-/// Built once per MarkerResidual; Apply and NearestBranch allocate nothing.
+/// Built once per MarkerResidual; Apply, Accept and NearestBranch allocate nothing.
 
 #include <array>
 #include <vector>
@@ -59,9 +71,21 @@ class ContinuityPrior {
                   double conditioning);
 
   /// Sets every joint's prior row toward the angles of `x_reference` (num_unknowns), weighted by
-  /// the conditioning there (0 far from the lock) and the markers used this frame. Call after
-  /// MarkerResidual::SetMarkers. Returns how many joints got a prior.
-  int Apply(const double* x_reference);
+  /// the conditioning there (0 far from the lock), the markers used this frame and the hold carried
+  /// from the last accepted frame: `carry` in [0, 1], exp(-dt / release_time), is the share of that
+  /// frame's hold h kept (0: none, the hold follows the conditioning alone). Call after
+  /// MarkerResidual::SetMarkers; calling it again in the same frame recomputes the same frame's
+  /// holds. Returns how many joints got a prior.
+  int Apply(const double* x_reference, double carry = 0.0);
+
+  /// The frame solved with the last Apply is accepted: its holds become the previous frame's.
+  void Accept();
+
+  /// Forgets the holds: the next frame carries none.
+  void Reset();
+
+  /// Joint g's hold h of the last Apply (in [0, 1)).
+  double hold(int g) const { return hold_[g]; }
 
   /// For each 3-axis joint, replaces its angles in x (num_unknowns) by the solution of the same
   /// rotation nearest those of `x_reference` (SolveBodyAxisJoints with a reference); within the
@@ -87,6 +111,8 @@ class ContinuityPrior {
   double gain_ = 0.0;
   double conditioning_ = 0.0;
   double lock_cosine_ = 0.0;  // |cos| of the middle angle at sigma = epsilon
+  std::vector<double> hold_;           // (num_joints) this frame's hold h
+  std::vector<double> hold_accepted_;  // (num_joints) the hold of the last accepted frame
 };
 
 }  // namespace mimic

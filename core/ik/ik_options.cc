@@ -31,6 +31,8 @@ void IkOptions::Validate(int num_markers) const {
           "must not be negative");
   Require(singularity_conditioning > 0.0 && singularity_conditioning < 1.0, "singularity_conditioning",
           "must be in (0, 1)");
+  Require(std::isfinite(singularity_release_time) && singularity_release_time >= 0.0, "singularity_release_time",
+          "must not be negative");
   Require(std::isfinite(continuity_step) && continuity_step >= 0.0, "continuity_step", "must not be negative");
   Require(std::isfinite(flips.angle_jump) && flips.angle_jump > 0.0, "flips.angle_jump", "must be positive");
   Require(std::isfinite(flips.marker_travel) && flips.marker_travel > 0.0, "flips.marker_travel",

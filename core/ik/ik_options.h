@@ -77,6 +77,11 @@ struct IkOptions {
   /// epsilon; 0: off). Conditioning in (0, 1).
   double singularity_damping = 1.0;
   double singularity_conditioning = 0.2;
+  /// The prior's hold of the split fades in time, not faster than exp(-dt / this) (s) from the
+  /// previous accepted frame: a lag held at the lock is let go over about this long when the joint
+  /// leaves it, not in one frame (continuity_prior.h). 0: the hold follows the conditioning alone.
+  /// >= 0.
+  double singularity_release_time = 0.05;
   /// Random-walk prior on every estimated joint (rad per frame, 0: off): each gets the residual
   /// (rms / continuity_step) (theta - theta_previous), rms the running RMS marker residual (m).
   /// With markers of noise rms, a step of this size costs as much as one marker off by the noise:

@@ -54,6 +54,7 @@ void MotionEstimator::Reset() {
   rms_average_ = 0.0;
   stats_ = IkStats{};
   flips_->Reset();
+  continuity_->Reset();
 }
 
 const IkResult& MotionEstimator::Estimate(const IkFrameInfo& info,
@@ -142,8 +143,15 @@ const IkResult& MotionEstimator::Estimate(const IkFrameInfo& info,
       residual_->SetPrior(e, options_.prior_stiffness, has_estimate_ ? x_previous_[6 + e] : 0.0);
     }
   }
-  // near a gimbal lock: the continuity prior toward the previous frame
-  if (has_estimate_) continuity_->Apply(x_previous_.data());
+  // near a gimbal lock: the continuity prior toward the previous frame, its hold carried from the
+  // previous accepted frame over the time since (none after a gap)
+  if (has_estimate_) {
+    const double dt = std::max(info.time - t_1_, 0.0);
+    const double carry = (reason == IkReinitReason::kNone && options_.singularity_release_time > 0.0)
+                             ? std::exp(-dt / options_.singularity_release_time)
+                             : 0.0;
+    continuity_->Apply(x_previous_.data(), carry);
+  }
   if (has_estimate_ && options_.continuity_step > 0.0 && rms_average_ > 0.0) {
     const double s = rms_average_ / options_.continuity_step;
     for (int e = 0; e < residual_->num_estimated(); ++e) {
@@ -222,6 +230,7 @@ const IkResult& MotionEstimator::Estimate(const IkFrameInfo& info,
     WritePose(x_);
     result_.status = reinitialised ? IkStatus::kReinitialised : IkStatus::kOk;
     ++(reinitialised ? stats_.reinitialised : stats_.ok);
+    continuity_->Accept();
     const FlipVerdict verdict = flips_->Update(result_.theta, y_raw_);
     result_.jumped = verdict.jumped;
     result_.flipped = verdict.flipped;

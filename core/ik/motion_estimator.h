@@ -37,6 +37,9 @@
 ///    the continuity prior of continuity_prior.h toward the previous frame, and the initialiser's
 ///    angles of such a joint are re-split nearest the previous frame (on a first frame, nearest
 ///    DB's zero angles) before they are refined: of the near-equivalent solutions, the nearest.
+///    The prior's hold fades in time (IkOptions::singularity_release_time), carried from one
+///    accepted frame to the next (none across a gap or a re-initialisation), so that a split held
+///    while the arm rests at the lock is let go over several frames when it leaves the lock.
 ///    Every observed joint also gets the random-walk prior (rms / IkOptions::continuity_step)
 ///    (theta - theta_previous), rms the running RMS residual: where a poorly fitting model leaves a
 ///    flat valley (e.g. waist roll against the hip abductions of a turned-out stance), the solution

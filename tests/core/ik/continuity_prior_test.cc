@@ -98,7 +98,8 @@ TEST_F(ContinuityPriorTest, ConditioningOfTheShoulderFollowsItsAbduction) {
   EXPECT_NEAR(prior_row(0.1 * v[2], 0.0, -0.1 * v[0]), 0.0, 1e-12);  // nothing across v
 }
 
-// A trajectory of DB's joints (root still) and its noisy markers.
+// A trajectory of DB's joints and its noisy markers; the root still, or turning about the vertical
+// by `yaw` (rad, of time) from its rest heading.
 struct ArmTrial {
   std::vector<BodyPoint> markers;
   std::vector<Eigen::VectorXd> theta;
@@ -107,7 +108,8 @@ struct ArmTrial {
 };
 
 ArmTrial MakeArmTrial(const KinematicModel& model, double seconds, double noise,
-                      const std::function<void(double, Eigen::VectorXd&)>& pose) {
+                      const std::function<void(double, Eigen::VectorXd&)>& pose,
+                      const std::function<double(double)>& yaw = {}) {
   ArmTrial trial;
   trial.markers = ik_test::MakeMarkers(model);
   std::mt19937 rng(5);
@@ -116,7 +118,8 @@ ArmTrial MakeArmTrial(const KinematicModel& model, double seconds, double noise,
   for (int k = 0; k < static_cast<int>(seconds * trial.rate_hz); ++k) {
     Eigen::VectorXd theta = Eigen::VectorXd::Zero(model.num_joints());
     pose(k / trial.rate_hz, theta);
-    Eigen::Matrix3Xd y = ik_test::MarkerPositions(model, trial.markers, r, d, theta);
+    const Eigen::Vector3d r_k = yaw ? Eigen::Vector3d(r + Eigen::Vector3d(0.0, 0.0, yaw(k / trial.rate_hz))) : r;
+    Eigen::Matrix3Xd y = ik_test::MarkerPositions(model, trial.markers, r_k, d, theta);
     for (int i = 0; i < y.cols(); ++i) {
       for (int c = 0; c < 3; ++c) y(c, i) += gauss(rng);
     }
@@ -203,6 +206,88 @@ TEST_F(ContinuityPriorTest, ArmsThroughNinetyDegreesAbductionDoNotFlip) {
   // the markers are still fitted to the noise, and away from the lock the angles are the truth
   EXPECT_LT(with.worst_median, 4 * 0.5e-3 * std::sqrt(3.0));
   EXPECT_LT(with.far_rms(), 0.5 * kDeg);
+}
+
+// The held lag (DESIGN section 10). The left arm rests near the lock (abduction 92 deg, the elbow
+// bent) while its flexion and rotation turn 30 deg against each other, which moves its markers by
+// a few millimetres only, and the torso turns slowly by 10 deg: the prior holds the estimate's split
+// near the previous frame's, so the estimate lags the truth along the lock's null direction. Then
+// the arm leaves the lock fast (abduction 92 -> 124 deg in 6 frames) and the split becomes
+// observable: the held lag must be let go over several frames, not in one jump (a flip when the
+// markers hardly move, as on HDM05's HDM_bd_05-01_01_120 at frame 673).
+TEST_F(ContinuityPriorTest, AHeldLagIsLetGoGraduallyWhenTheArmLeavesTheLock) {
+  const int lf = J("l_shoulder_flex"), la = J("l_shoulder_abd"), lr = J("l_shoulder_rot"), le = J("l_elbow");
+  // the sign of rotation against flexion that moves no marker at the lock
+  const std::vector<BodyPoint> markers = ik_test::MakeMarkers(model());
+  auto moved = [&](double sign) {
+    Eigen::VectorXd a = Eigen::VectorXd::Zero(model().num_joints());
+    a[la] = 90.0 * kDeg;
+    a[le] = 60.0 * kDeg;
+    Eigen::VectorXd b = a;
+    b[lf] += 0.1;
+    b[lr] += sign * 0.1;
+    const Eigen::Vector3d r(0.0, 0.0, 0.3), d(0.2, -0.1, 1.4);
+    return (ik_test::MarkerPositions(model(), markers, r, d, a) - ik_test::MarkerPositions(model(), markers, r, d, b))
+        .norm();
+  };
+  const double null_sign = moved(1.0) < moved(-1.0) ? 1.0 : -1.0;
+  ASSERT_LT(moved(null_sign), 1e-6);
+
+  constexpr double kHold = 0.6, kFrame = 1.0 / 120.0;
+  auto ramp = [](double u) { return 0.5 - 0.5 * std::cos(M_PI * std::clamp(u, 0.0, 1.0)); };
+  const ArmTrial trial = MakeArmTrial(
+      model(), 1.0, 0.5e-3,
+      [&](double t, Eigen::VectorXd& theta) {
+        const double split = 30.0 * kDeg * ramp((t - 0.05) / 0.5);
+        theta[lf] = split;
+        theta[lr] = null_sign * split;
+        theta[le] = 60.0 * kDeg;
+        theta[la] = (92.0 + 32.0 * ramp((t - kHold) / (6 * kFrame))) * kDeg;
+      },
+      [&](double t) { return 10.0 * kDeg * ramp(t / kHold); });
+
+  auto run = [&](const IkOptions& options, double* lag, double* max_step, double* end_error) {
+    MotionEstimator est(model(), trial.markers, options);
+    Eigen::VectorXd previous;
+    *lag = *max_step = *end_error = 0.0;
+    long flips = 0;
+    for (int k = 0; k < static_cast<int>(trial.frames.size()); ++k) {
+      const IkResult& r = est.Estimate({.frame = k, .time = k * kFrame}, trial.frames[k]);
+      EXPECT_NE(r.status, IkStatus::kFailed) << k;
+      if (k > 0) {
+        for (int j : {lf, la, lr}) *max_step = std::max(*max_step, std::abs(r.theta[j] - previous[j]));
+      }
+      previous = r.theta;
+      const double t = k * kFrame;
+      if (std::abs(t - kHold) < 0.5 * kFrame) *lag = std::abs(r.theta[lf] - trial.theta[k][lf]);
+      if (t > kHold + 0.2) {
+        for (int j : {lf, la, lr}) *end_error = std::max(*end_error, std::abs(r.theta[j] - trial.theta[k][j]));
+      }
+    }
+    flips = est.stats().flips;
+    return flips;
+  };
+  double true_step = 0.0;
+  for (size_t k = 1; k < trial.theta.size(); ++k) {
+    for (int j : {lf, la, lr}) true_step = std::max(true_step, std::abs(trial.theta[k][j] - trial.theta[k - 1][j]));
+  }
+  ASSERT_LT(true_step, 0.2);
+  double lag = 0.0, max_step = 0.0, end_error = 0.0;
+  const long flips = run(IkOptions{}, &lag, &max_step, &end_error);
+  IkOptions at_once;  // the hold follows the conditioning alone
+  at_once.singularity_release_time = 0.0;
+  double lag_at_once = 0.0, step_at_once = 0.0, end_error_at_once = 0.0;
+  run(at_once, &lag_at_once, &step_at_once, &end_error_at_once);
+  std::printf("[ measured ] held lag at the exit: flexion %.1f deg behind, largest shoulder step %.3f rad "
+              "(let go at once: %.3f; the truth's: %.3f), error 0.2 s after the exit %.2f deg, flips %ld\n",
+              lag / kDeg, max_step, step_at_once, true_step, end_error / kDeg, flips);
+  // the mechanism is there: at the lock the estimate's split is held well behind the truth, and
+  // let go at once it jumps by more than a flip's step
+  EXPECT_GT(lag, 10.0 * kDeg);
+  EXPECT_GT(step_at_once, 0.25);
+  // faded in time, it is let go in smaller steps, to the truth
+  EXPECT_LT(max_step, 0.2);
+  EXPECT_LT(end_error, 1.0 * kDeg);
 }
 
 TEST_F(ContinuityPriorTest, AReinitialisationInATPoseKeepsTheBranch) {

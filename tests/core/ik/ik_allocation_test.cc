@@ -5,6 +5,7 @@
 // Counted with tests/allocation_counter.h (operator new and malloc: Eigen allocates with
 // std::malloc).
 
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -77,6 +78,38 @@ TEST(IkAllocationTest, EstimateAllocatesNothingOverAThousandFrames) {
   EXPECT_GT(est.stats().markers_missing, 0);
   EXPECT_GT(est.stats().ok, 900);
   EXPECT_EQ(results.back().source.capture_ns, kFrames - 1);
+}
+
+// The continuity prior at the shoulders' lock and the hold it carries from frame to frame after an
+// arm leaves the lock (continuity_prior.h) allocate nothing either.
+TEST(IkAllocationTest, TheContinuityPriorThroughTheShoulderLockAllocatesNothing) {
+  if (!alloc_counter::kCountingAllocations) GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
+  const KinematicModel model = KinematicModel::Db();
+  ik_test::TrialOptions o;
+  o.num_frames = kFrames;
+  o.max_shoulder_abd = 150.0 * ik_test::kDeg;  // through 90 deg abduction
+  const ik_test::Trial trial = ik_test::MakeTrial(model, o);
+  // the arms do pass the lock (the prior's reach, sigma = sqrt(1 - |sin abd|) < 0.2) and leave it
+  int locked = 0, free = 0;
+  for (const Eigen::VectorXd& theta : trial.theta) {
+    for (const char* name : {"l_shoulder_abd", "r_shoulder_abd"}) {
+      const double sigma = std::sqrt(1.0 - std::abs(std::sin(theta[model.JointIndex(name)])));
+      ++(sigma < 0.2 ? locked : free);
+    }
+  }
+  ASSERT_GT(locked, 50);
+  ASSERT_GT(free, 50);
+
+  MotionEstimator est(model, trial.markers);
+  std::vector<IkResult> results(trial.num_frames());
+  alloc_counter::StartCounting();
+  for (int k = 0; k < trial.num_frames(); ++k) {
+    results[k] = est.Estimate({.frame = k, .time = trial.time(k)}, trial.frames[k]);
+  }
+  const alloc_counter::Count c = alloc_counter::StopCounting();
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.mallocs, 0);
+  EXPECT_GT(est.stats().ok, 1000);
 }
 
 }  // namespace
