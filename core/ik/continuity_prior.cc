@@ -14,6 +14,9 @@ namespace {
 
 // The largest hold carried from a frame to the next: its row weighs at most 999 K sigma^2.
 constexpr double kMaxCarriedHold = 0.999;
+// A carried hold below this is dropped (its row would weigh under 0.1 % of the markers' curvature
+// along v): a few release times after the lock the problem is the paper's again, exactly.
+constexpr double kMinCarriedHold = 1e-3;
 
 }  // namespace
 
@@ -125,7 +128,8 @@ int ContinuityPrior::Apply(const double* x_reference, double carry) {
     // the hold of the conditioning near the lock, and the one carried from the last accepted frame
     const double damping = sigma < conditioning_ ? gain_ * (conditioning_ * conditioning_ - sigma2) : 0.0;
     const double hold_sigma = damping > 0.0 ? damping / (damping + sigma2) : 0.0;
-    const double hold_carried = std::min(carry * hold_accepted_[gi], kMaxCarriedHold);
+    double hold_carried = std::min(carry * hold_accepted_[gi], kMaxCarriedHold);
+    if (hold_carried < kMinCarriedHold) hold_carried = 0.0;
     hold_[gi] = std::max(hold_sigma, hold_carried);
     if (hold_[gi] <= 0.0) continue;
     double K = 0.0;
