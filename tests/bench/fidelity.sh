@@ -14,7 +14,8 @@
 # kept in $MIMIC_BENCH_CACHE (default BUILD/bench/fidelity) and made again when the trial or
 # mimic-calibrate is newer. $MIMIC_BENCH_LIMITER_ARGS, when set, are extra mimic-limiter flags (e.g.
 # "--preview 0.1", "--collision-guard"): the robot is then compared with the performer as it comes,
-# and the best lag includes the preview. The offline bound is BUILD/bin/mimic-feasible, or $MIMIC_FEASIBLE. A take
+# and the best lag includes the preview; $MIMIC_BENCH_PLANT_ARGS likewise for mimic-plant (e.g.
+# "--playout-blend-ms 60"). The offline bound is BUILD/bin/mimic-feasible, or $MIMIC_FEASIBLE. A take
 # whose file is absent is skipped with a message. Needs a build (tools/mimic build); the logs and
 # recordings stay in the work folder it names.
 set -uo pipefail
@@ -33,7 +34,8 @@ done
 work="$(mktemp -d /tmp/mimic-fidelity.XXXXXX)"
 mkdir -p "$cache"
 limiter_args="${MIMIC_BENCH_LIMITER_ARGS:-}"
-echo "fidelity: ${seconds} s of each take on $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), work in $work${limiter_args:+, limiter flags: $limiter_args}"
+plant_args="${MIMIC_BENCH_PLANT_ARGS:-}"
+echo "fidelity: ${seconds} s of each take on $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), work in $work${limiter_args:+, limiter flags: $limiter_args}${plant_args:+, plant flags: $plant_args}"
 
 recorder=""
 trap '[ -n "$recorder" ] && kill -INT "$recorder" 2>/dev/null; exit 1' INT TERM
@@ -87,7 +89,7 @@ run_take() {
     --status-period 0 >"$run/record.log" 2>&1 &
   recorder=$!
   "$root/tools/launch.sh" --quiet --domain "$domain" --seconds "$seconds" --model "$model" --trial "$trial" \
-    --run-dir "$run" --limiter-args "$limiter_args" >"$run/launch.txt" 2>&1
+    --run-dir "$run" --limiter-args "$limiter_args" --plant-args "$plant_args" >"$run/launch.txt" 2>&1
   local launch_status=$?
   kill -INT "$recorder" 2>/dev/null
   wait "$recorder"
