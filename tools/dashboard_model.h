@@ -183,7 +183,8 @@ class SecondHistory {
   std::deque<double> history_;
 };
 
-/// A node of the pipeline as the dashboard sees it through DDS liveliness of its writers.
+/// A node of the pipeline as the dashboard sees it: through the DDS liveliness of its writers, and
+/// their samples (DashboardModel::kNodeSampleAliveNs).
 enum class NodeState { kNeverSeen, kAlive, kGone };
 
 /// What the renderer draws. Latencies in ns, angles in rad, residuals in m.
@@ -309,6 +310,9 @@ class DashboardModel {
   static constexpr double kJumpTolerance = 0.25;
   /// Plant states compared for fidelity: one in this many.
   static constexpr uint64_t kFidelityRobotEvery = nodes::FidelityFeed::kDefaultRobotEvery;
+  /// ns since a node's newest sample within which it counts alive whatever its writers' liveliness
+  /// says (every node publishes at 50 Hz or more: its hold cadence, the frame rate, the PD rate).
+  static constexpr int64_t kNodeSampleAliveNs = 1'000'000'000;
   /// ns of clock offset from which a node's stamps are flagged (chrony on a LAN keeps well under it).
   static constexpr int64_t kClockOffsetThresholdNs = 1'000'000;
 
@@ -477,10 +481,15 @@ class DashboardModel {
     for (size_t i = 0; i < owners.size(); ++i) {
       const StreamState& a = streams_[static_cast<int>(owners[i].second[0])];
       const StreamState& b = streams_[static_cast<int>(owners[i].second[1])];
+      // a writer whose samples arrive is alive (each write asserts it), also before DDS has told
+      // its liveliness: that callback can come seconds after the first samples on a loaded host
+      const auto sending = [&](const StreamState& s) {
+        return s.received > 0 && now_ns - s.last_rx_ns < kNodeSampleAliveNs;
+      };
       NodeState state = NodeState::kNeverSeen;
-      if (a.alive > 0 || b.alive > 0) {
+      if (a.alive > 0 || b.alive > 0 || sending(a) || sending(b)) {
         state = NodeState::kAlive;
-      } else if (a.ever_alive || b.ever_alive) {
+      } else if (a.ever_alive || b.ever_alive || a.received > 0 || b.received > 0) {
         state = NodeState::kGone;
       }
       if (node_state_[i] == NodeState::kGone && state == NodeState::kAlive) ++node_restarts_[i];

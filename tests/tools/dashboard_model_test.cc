@@ -256,6 +256,17 @@ TEST_F(DashboardModelTest, WithoutAPlantStagesComeFromUpstreamTopics) {
   EXPECT_FALSE(v.stages[static_cast<int>(Stage::kEndToEnd)].ns.valid);
 }
 
+TEST_F(DashboardModelTest, ANodeWhoseSamplesArriveIsAliveBeforeItsLivelinessIsReported) {
+  // samples of every stream, but no liveliness callback yet (it lags on a loaded host)
+  Feed(0, 100, kStart);
+  const int64_t last_rx = kStart + 99 * 10 * kMs;  // Feed: 100 Hz
+  DashboardView v = model.Snapshot(last_rx + kS / 2);
+  for (const auto& n : v.nodes) EXPECT_EQ(n.state, NodeState::kAlive) << n.name;
+  // silent longer than kNodeSampleAliveNs, still no liveliness: gone, not "not seen"
+  v = model.Snapshot(last_rx + DashboardModel::kNodeSampleAliveNs + 20 * kMs);
+  for (const auto& n : v.nodes) EXPECT_EQ(n.state, NodeState::kGone) << n.name;
+}
+
 TEST_F(DashboardModelTest, ANodeThatDiesIsGoneAndCountedBackAfterARestart) {
   AllAlive(1);
   Feed(0, 200, kStart);
