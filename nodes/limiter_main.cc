@@ -43,7 +43,9 @@ int main(int argc, char** argv) {
                "braking tracker, which passes a stream already inside DB's limits and braking envelope unchanged\n"
                "(mimic-feasible --from-rest --braking)", 0.0, 1.0);
   flags.Int("plan-iterations", &config.limiter.plan_iterations,
-            "the tracker's Newton steps per joint and pose; 0 = by the mode (fewer live than with --preview)", 0, 16);
+            "the tracker's Newton steps per joint and pose; 0 = the default (4; fewer make a step cheaper "
+            "and DB follow less closely)",
+            0, 16);
   flags.Bool("collision-guard", &config.collision_guard,
              "keep the commanded posture out of self-contact (brake the chains that would touch)");
   flags.Double("collision-margin", &config.collision_margin, "m of clearance the collision guard keeps", 0.0, 0.05);

@@ -83,14 +83,14 @@ struct JointLimiterConfig {
   int max_buffered = 1024;       ///< targets kept for preview and prediction, [16, 65536]: at a
                                  ///< frame rate f, a preview longer than max_buffered / f is shortened
   /// The planned tracker's budget: projected Newton steps per joint and step, [0, 16]; 0 = by the
-  /// mode, JointLimiter::kLiveIterations live (preview 0), kPreviewIterations with preview. Live,
-  /// the horizon beyond the newest target is a prediction, and refining the plan further refines
-  /// the optimum of that guess rather than the performer's motion: the fewer steps keep the step's
-  /// cost within the live budget in the worst frames, with the commands about as near the performer
-  /// (nearer offline, a little further through the plant). With preview the horizon's targets are
-  /// known, and the further steps bring the commands clearly nearer. The figures:
-  /// tests/bench/limiter_offline.sh and tests/bench/fidelity.sh (MIMIC_BENCH_LIMITER_ARGS
-  /// "--plan-iterations N") for the fidelity, tests/bench/limiter_benchmark.cc for the cost.
+  /// mode, JointLimiter::kLiveIterations live (preview 0), kPreviewIterations with preview. Fewer
+  /// steps cost less per step in the worst frames (about linearly) and leave the plans less
+  /// converged. Offline the commands are then about as near the performer, but through the plant
+  /// (playout, PD) DB follows the less converged commands clearly less closely, live as with
+  /// preview: the default keeps the steps that keep DB nearest, and a smaller budget is the
+  /// option for a host that needs the cheaper step. The figures: tests/bench/fidelity.sh
+  /// (MIMIC_BENCH_LIMITER_ARGS "--plan-iterations N") and tests/bench/limiter_offline.sh for the
+  /// fidelity, tests/bench/limiter_benchmark.cc (its plan_iterations argument) for the cost.
   int plan_iterations = 0;
 
   /// Throws std::invalid_argument naming the field for a value out of range.
@@ -112,7 +112,7 @@ class JointLimiter {
   static constexpr int kMaxBlocks = 8;
   static constexpr int kMaxFit = 32;
   /// The planned tracker's budget when JointLimiterConfig::plan_iterations is 0 (its comment).
-  static constexpr int kLiveIterations = 2;
+  static constexpr int kLiveIterations = 4;
   static constexpr int kPreviewIterations = 4;
 
   /// The limits are DB's: joint lower/upper, velocity and acceleration (0 = no acceleration limit).
