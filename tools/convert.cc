@@ -93,6 +93,16 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
+    // a number flag's value into `out`; false (with the message) when it is not a number or not `ok`
+    auto number = [&](double& out, bool (*ok)(double), const char* expected) {
+      const std::string v = value();
+      char* end = nullptr;
+      out = std::strtod(v.c_str(), &end);
+      if (end != v.c_str() && *end == '\0' && ok(out)) return true;
+      std::cerr << "mimic-convert: " << a << ": expected " << expected << ", got '" << v << "'\n";
+      return false;
+    };
+    auto non_negative = [](double x) { return x >= 0.0 && std::isfinite(x); };
     if (a == "-h" || a == "--help") {
       std::cout << kUsage;
       return 0;
@@ -120,40 +130,16 @@ int main(int argc, char** argv) {
     }
     else if (a == "--marker") overrides.push_back(value());
     else if (a == "--singularity-damping") {
-      const std::string v = value();
-      char* end = nullptr;
-      singularity_damping = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0' || !(singularity_damping >= 0.0) || !std::isfinite(singularity_damping)) {
-        std::cerr << "mimic-convert: --singularity-damping: expected a number >= 0, got '" << v << "'\n";
-        return 2;
-      }
+      if (!number(singularity_damping, non_negative, "a number >= 0")) return 2;
     }
     else if (a == "--singularity-conditioning") {
-      const std::string v = value();
-      char* end = nullptr;
-      singularity_conditioning = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0' || !(singularity_conditioning > 0.0 && singularity_conditioning < 1.0)) {
-        std::cerr << "mimic-convert: --singularity-conditioning: expected a number in (0, 1), got '" << v << "'\n";
-        return 2;
-      }
+      if (!number(singularity_conditioning, [](double x) { return x > 0.0 && x < 1.0; }, "a number in (0, 1)")) return 2;
     }
     else if (a == "--singularity-release") {
-      const std::string v = value();
-      char* end = nullptr;
-      singularity_release = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0' || !(singularity_release >= 0.0) || !std::isfinite(singularity_release)) {
-        std::cerr << "mimic-convert: --singularity-release: expected a number of seconds >= 0, got '" << v << "'\n";
-        return 2;
-      }
+      if (!number(singularity_release, non_negative, "a number of seconds >= 0")) return 2;
     }
     else if (a == "--continuity-step") {
-      const std::string v = value();
-      char* end = nullptr;
-      continuity_step = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0' || !(continuity_step >= 0.0) || !std::isfinite(continuity_step)) {
-        std::cerr << "mimic-convert: --continuity-step: expected a number >= 0, got '" << v << "'\n";
-        return 2;
-      }
+      if (!number(continuity_step, non_negative, "a number >= 0")) return 2;
     }
     else {
       std::cerr << "mimic-convert: unknown option '" << a << "'\n(see mimic-convert --help)\n";
