@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
+#include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <sstream>
 #include <thread>
 
@@ -267,6 +269,17 @@ class ChainProblem : public ceres::EvaluationCallback {
   }
   const std::vector<Side>& sides() const { return sides_; }
   int n_theta() const { return n_theta_; }
+  // The solver's parameter blocks: a frame's (stride()) and the axis parameters (2 n_theta).
+  double* frame_parameters(int f) { return &theta_[frames_[f].theta_offset]; }
+  double* axis_parameters() { return axis_.data(); }
+  const FrameObs& frame(int f) const { return frames_[f]; }
+  const KinematicModel& model() const { return model_; }
+  // Stage 1c's functor of frame f's angles (FrameFunctor) at phi: 3 residuals per visible marker
+  // and, when `jacobian` is given, their Jacobian in phi, column-major (TinySolver's layout).
+  void EvaluateFrameAngles(int f, const double* phi, double* residuals, double* jacobian) {
+    FrameFunctor fn{this, &frames_[f]};
+    fn(phi, residuals, jacobian);
+  }
   // per frame: the angles and, with the parent correction, its rotation vector
   int stride() const { return n_theta_ + (parent_correction_ ? kParentDof : 0); }
   void set_parent_correction(bool on) { parent_correction_ = on; }
@@ -1113,6 +1126,118 @@ bool ParentResidual::Evaluate(double const* const* /*parameters*/, double* resid
   return true;
 }
 
+// A residual block of a chain problem as the solver sees it, for the numeric check of its
+// Jacobians (detail::ChainProblemBlocks): its parameters are put into the problem and every frame
+// evaluated there, as the EvaluationCallback does at each evaluation point, then the block reads
+// its residuals and Jacobians from the caches.
+class EvaluatingBlock : public ceres::CostFunction {
+ public:
+  EvaluatingBlock(ChainProblem* problem, int frame, std::unique_ptr<ceres::CostFunction> block)
+      : problem_(problem), frame_(frame), block_(std::move(block)) {
+    set_num_residuals(block_->num_residuals());
+    *mutable_parameter_block_sizes() = block_->parameter_block_sizes();
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const std::vector<int32_t>& sizes = parameter_block_sizes();
+    std::copy(parameters[0], parameters[0] + sizes[0], problem_->frame_parameters(frame_));
+    if (sizes.size() > 1) std::copy(parameters[1], parameters[1] + sizes[1], problem_->axis_parameters());
+    problem_->PrepareForEvaluation(jacobians != nullptr, true);
+    return block_->Evaluate(parameters, residuals, jacobians);
+  }
+
+ private:
+  ChainProblem* problem_;
+  int frame_;
+  std::unique_ptr<ceres::CostFunction> block_;
+};
+
+// Stage 1c's functor of one frame's angles (ChainProblem::FrameFunctor) in its variables phi, with
+// the axes and the frame's parent correction the problem holds, as a cost function (row-major
+// Jacobian) for the same check.
+class FrameAnglesCost : public ceres::CostFunction {
+ public:
+  FrameAnglesCost(ChainProblem* problem, int frame) : problem_(problem), frame_(frame) {
+    set_num_residuals(3 * static_cast<int>(problem_->frame(frame).markers.size()));
+    mutable_parameter_block_sizes()->push_back(problem_->n_theta());
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    problem_->PrepareForEvaluation(false, true);  // the model's axes and the reference, as FitAngles sets them
+    const int n = num_residuals(), k = problem_->n_theta();
+    if (!jacobians || !jacobians[0]) {
+      problem_->EvaluateFrameAngles(frame_, parameters[0], residuals, nullptr);
+      return true;
+    }
+    std::vector<double> column_major(static_cast<size_t>(n) * k);
+    problem_->EvaluateFrameAngles(frame_, parameters[0], residuals, column_major.data());
+    for (int row = 0; row < n; ++row) {
+      for (int c = 0; c < k; ++c) jacobians[0][row * k + c] = column_major[static_cast<size_t>(c) * n + row];
+    }
+    return true;
+  }
+
+ private:
+  ChainProblem* problem_;
+  int frame_;
+};
+
+// The side of chain `c` in a chain problem: its parent part, its mocap joints, the markers on its
+// parts and on its parent seen in the zero trial; `mirrored`: its axes are the mirror image of the
+// problem's first side's, about B's x-z plane (arms) or `pelvis_plane` (legs).
+Side MakeSide(const KinematicModel& model, const ZeroConfiguration& zero, const LabelledMarkers& markers, Chain c,
+              bool mirrored, const MidPlane& pelvis_plane) {
+  Side s;
+  s.chain = c;
+  s.parent = ChainParent(c);
+  s.mirrored = mirrored;
+  if (s.parent == BodyPart::kPelvis) s.mirror = pelvis_plane;
+  for (int j : model.ChainJoints(c)) {
+    if (model.joint(j).mocap) s.joints.push_back(j);
+  }
+  // parts reached from the parent through mocap joints only (not the hands, behind the wrists)
+  auto driven = [&](BodyPart p) {
+    for (const ChainStep& st : model.PathToPart(p)) {
+      if (!model.joint(st.joint).mocap) return false;
+    }
+    return true;
+  };
+  std::vector<int> other_torso;
+  for (int i = 0; i < markers.size(); ++i) {
+    if (!zero.seen[i]) continue;
+    if (markers.parts[i] == s.parent) s.parent_markers.push_back(i);
+    if (markers.parts[i] == s.parent && i != markers.left_shoulder && i != markers.right_shoulder) {
+      other_torso.push_back(i);
+    }
+    for (BodyPart p : ChainParts(c)) {
+      if (markers.parts[i] == p && driven(p)) s.markers.push_back(i);
+    }
+  }
+  if (s.parent == BodyPart::kTorso && other_torso.size() >= 3) s.parent_markers = other_torso;
+  return s;
+}
+
+// Throws CalibrationError when a side cannot be fitted: fewer than 3 parent markers, or none on the chain.
+void CheckSide(const Side& s) {
+  if (s.parent_markers.size() < 3) {
+    throw CalibrationError(std::string(ChainName(s.chain)) + ": its parent part " +
+                           std::string(BodyPartName(s.parent)) + " has " + std::to_string(s.parent_markers.size()) +
+                           " markers seen in the zero trial; Arun's fit needs 3");
+  }
+  if (s.markers.empty()) {
+    throw CalibrationError(std::string(ChainName(s.chain)) + ": no markers on the chain's parts");
+  }
+}
+
+// Whether a problem estimates its parent's rotation with the chains: one of its sides is named in
+// AxisEstimationOptions::parent_correction (a symmetric pair: either side named).
+bool CorrectsParent(const std::vector<Side>& sides, const AxisEstimationOptions& opt) {
+  bool correct = false;
+  for (const Side& side : sides) {
+    correct |= std::find(opt.parent_correction.begin(), opt.parent_correction.end(), ChainName(side.chain)) !=
+               opt.parent_correction.end();
+  }
+  return correct;
+}
+
 }  // namespace
 
 AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConfiguration& zero,
@@ -1143,36 +1268,7 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
   // the mid-plane a mirrored side is mirrored about: the arms' is B's x-z plane, midway between the
   // shoulder markers (Eq. 4-6); the legs' is the pelvis's own, which need not be centred under them
   const MidPlane pelvis_plane = PelvisMidPlane(zero, markers);
-  auto make_side = [&](Chain c, bool mirrored) {
-    Side s;
-    s.chain = c;
-    s.parent = ChainParent(c);
-    s.mirrored = mirrored;
-    if (s.parent == BodyPart::kPelvis) s.mirror = pelvis_plane;
-    for (int j : model.ChainJoints(c)) {
-      if (model.joint(j).mocap) s.joints.push_back(j);
-    }
-    // parts reached from the parent through mocap joints only (not the hands, behind the wrists)
-    auto driven = [&](BodyPart p) {
-      for (const ChainStep& st : model.PathToPart(p)) {
-        if (!model.joint(st.joint).mocap) return false;
-      }
-      return true;
-    };
-    std::vector<int> other_torso;
-    for (int i = 0; i < markers.size(); ++i) {
-      if (!zero.seen[i]) continue;
-      if (markers.parts[i] == s.parent) s.parent_markers.push_back(i);
-      if (markers.parts[i] == s.parent && i != markers.left_shoulder && i != markers.right_shoulder) {
-        other_torso.push_back(i);
-      }
-      for (BodyPart p : ChainParts(c)) {
-        if (markers.parts[i] == p && driven(p)) s.markers.push_back(i);
-      }
-    }
-    if (s.parent == BodyPart::kTorso && other_torso.size() >= 3) s.parent_markers = other_torso;
-    return s;
-  };
+  auto make_side = [&](Chain c, bool mirrored) { return MakeSide(model, zero, markers, c, mirrored, pelvis_plane); };
   std::vector<std::vector<Side>> problems;
   problems.push_back({make_side(Chain::kHead, false)});
   problems.push_back({make_side(Chain::kTorso, false)});
@@ -1185,16 +1281,7 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
     }
   }
   for (const auto& sides : problems) {
-    for (const Side& s : sides) {
-      if (s.parent_markers.size() < 3) {
-        throw CalibrationError(std::string(ChainName(s.chain)) + ": its parent part " +
-                               std::string(BodyPartName(s.parent)) + " has " + std::to_string(s.parent_markers.size()) +
-                               " markers seen in the zero trial; Arun's fit needs 3");
-      }
-      if (s.markers.empty()) {
-        throw CalibrationError(std::string(ChainName(s.chain)) + ": no markers on the chain's parts");
-      }
-    }
+    for (const Side& s : sides) CheckSide(s);
   }
 
   AxisEstimationResult result;
@@ -1206,13 +1293,7 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
       try {
         const auto t0 = std::chrono::steady_clock::now();
         ChainProblem problem(model, problems[p], markers, zero, theta_ref, opt.limit_margin_deg / kRadToDeg);
-        // the parent's rotation estimated with the chains named (a symmetric pair: either side named)
-        bool correct = false;
-        for (const Side& side : problems[p]) {
-          correct |= std::find(opt.parent_correction.begin(), opt.parent_correction.end(), ChainName(side.chain)) !=
-                     opt.parent_correction.end();
-        }
-        problem.set_parent_correction(correct);
+        problem.set_parent_correction(CorrectsParent(problems[p], opt));
         const std::vector<int> skipped = problem.CollectFrames(rom, first, last, opt.frame_step);
         const int unknowns = 2 * problem.n_theta();
         const int num_sides = static_cast<int>(problem.sides().size());
@@ -1361,5 +1442,96 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
   if (error) std::rethrow_exception(error);
   return result;
 }
+
+
+namespace detail {
+
+struct ChainProblemBlocks::Impl {
+  LabelledMarkers markers;  // the problem refers to these
+  ZeroConfiguration zero;
+  std::unique_ptr<ChainProblem> problem;
+};
+
+ChainProblemBlocks::ChainProblemBlocks(const KinematicModel& model, const ZeroConfiguration& zero,
+                                       const LabelledMarkers& markers, const Eigen::VectorXd& theta_ref,
+                                       const MarkerTrial& rom, int first, int last, Chain chain,
+                                       const AxisEstimationOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  if (options.symmetric && (chain == Chain::kRightArm || chain == Chain::kRightLeg)) {
+    throw std::invalid_argument("ChainProblemBlocks: a symmetric problem is named by its left chain");
+  }
+  impl_->markers = markers;
+  impl_->zero = zero;
+  const MidPlane pelvis_plane = PelvisMidPlane(impl_->zero, impl_->markers);
+  std::vector<Side> sides = {MakeSide(model, impl_->zero, impl_->markers, chain, false, pelvis_plane)};
+  if (options.symmetric && (chain == Chain::kLeftArm || chain == Chain::kLeftLeg)) {
+    const Chain right = chain == Chain::kLeftArm ? Chain::kRightArm : Chain::kRightLeg;
+    sides.push_back(MakeSide(model, impl_->zero, impl_->markers, right, true, pelvis_plane));
+  }
+  for (const Side& side : sides) CheckSide(side);
+  const bool correct = CorrectsParent(sides, options);
+  impl_->problem = std::make_unique<ChainProblem>(model, std::move(sides), impl_->markers, impl_->zero, theta_ref,
+                                                  options.limit_margin_deg / kRadToDeg);
+  impl_->problem->set_parent_correction(correct);
+  impl_->problem->CollectFrames(rom, first, last, options.frame_step);
+}
+
+ChainProblemBlocks::~ChainProblemBlocks() = default;
+
+int ChainProblemBlocks::num_frames() const { return impl_->problem->num_frames(); }
+
+Chain ChainProblemBlocks::frame_chain(int f) const {
+  return impl_->problem->sides()[impl_->problem->frame(f).side].chain;
+}
+
+std::vector<std::string> ChainProblemBlocks::frame_joints(int f) const {
+  std::vector<std::string> names;
+  for (int j : impl_->problem->sides()[impl_->problem->frame(f).side].joints) names.push_back(impl_->problem->model().joint(j).name);
+  return names;
+}
+
+bool ChainProblemBlocks::parent_correction() const { return impl_->problem->stride() > impl_->problem->n_theta(); }
+int ChainProblemBlocks::frame_size() const { return impl_->problem->stride(); }
+int ChainProblemBlocks::axis_size() const { return 2 * impl_->problem->n_theta(); }
+int ChainProblemBlocks::num_markers(int f) const { return static_cast<int>(impl_->problem->frame(f).markers.size()); }
+int ChainProblemBlocks::num_parent_markers(int f) const {
+  return static_cast<int>(impl_->problem->frame(f).parent_p0.size());
+}
+
+std::vector<double> ChainProblemBlocks::axis_parameters() const {
+  const double* a = impl_->problem->axis_parameters();
+  return std::vector<double>(a, a + axis_size());
+}
+
+void ChainProblemBlocks::SetParameters(int f, const std::vector<double>& frame, const std::vector<double>& axis) {
+  if (static_cast<int>(frame.size()) != frame_size() || static_cast<int>(axis.size()) != axis_size()) {
+    throw std::invalid_argument("ChainProblemBlocks::SetParameters: wrong sizes");
+  }
+  std::copy(frame.begin(), frame.end(), impl_->problem->frame_parameters(f));
+  std::copy(axis.begin(), axis.end(), impl_->problem->axis_parameters());
+}
+
+std::unique_ptr<ceres::CostFunction> ChainProblemBlocks::MarkerBlock(int f, int m) {
+  ChainProblem* p = impl_->problem.get();
+  return std::make_unique<EvaluatingBlock>(
+      p, f, std::make_unique<MarkerResidual>(p, p->frame(f).cache_offset + m, p->stride(), 2 * p->n_theta()));
+}
+
+std::unique_ptr<ceres::CostFunction> ChainProblemBlocks::ParentBlock(int f) {
+  ChainProblem* p = impl_->problem.get();
+  if (!parent_correction()) return nullptr;
+  return std::make_unique<EvaluatingBlock>(
+      p, f, std::make_unique<ParentResidual>(p, p->frame(f).parent_offset, num_parent_markers(f), p->n_theta()));
+}
+
+std::unique_ptr<ceres::CostFunction> ChainProblemBlocks::FrameAnglesBlock(int f) {
+  return std::make_unique<FrameAnglesCost>(impl_->problem.get(), f);
+}
+
+std::unique_ptr<ceres::CostFunction> ChainProblemBlocks::AxisPriorBlock(std::vector<double> a0, double sigma) {
+  return std::make_unique<AxisPrior>(std::move(a0), sigma);
+}
+
+}  // namespace detail
 
 }  // namespace mimic

@@ -37,11 +37,16 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/calibration/zero_configuration.h"
 #include "core/model/performer_model.h"
+
+namespace ceres {
+class CostFunction;
+}
 
 namespace mimic {
 
@@ -110,5 +115,61 @@ AxisEstimationResult EstimateAxisLocations(KinematicModel& model, const ZeroConf
                                            const LabelledMarkers& markers, const Eigen::VectorXd& theta_ref,
                                            const MarkerTrial& rom, int first, int last,
                                            const AxisEstimationOptions& options = {});
+
+
+namespace detail {
+
+/// One chain problem of EstimateAxisLocations with its residual blocks exposed, for checking their
+/// analytic Jacobians against numeric ones (tests/core/calibration/axis_estimation_test.cc); not for
+/// calibrating. The problem is built as EstimateAxisLocations builds it for `chain` (its sides, the
+/// markers taking part, the parent correction as options.parent_correction names it; with
+/// options.symmetric a left arm or leg is the pair, the right side mirrored onto the left's
+/// parameters) and its frames are collected from frames [first, last] of `rom` every
+/// options.frame_step, before any fit. Parameters: per frame the angles (n mocap joints, rad,
+/// frame_joints order), then with the parent correction its rotation vector (3, rad, world); the
+/// axis parameters, 2 per joint (Eq. 8, m, B), the first side's. They start at 0 and at the
+/// model's axis locations. Each block's cost function puts the parameters it is given into the
+/// problem and evaluates every frame there, as the solver's EvaluationCallback does at each
+/// evaluation point, then returns what the block reads from the caches, as the solver sees it.
+/// The blocks refer to this object, which must outlive them. Throws CalibrationError as
+/// EstimateAxisLocations does for a side that cannot be fitted, std::invalid_argument for a right
+/// chain with options.symmetric (the pair is named by its left chain).
+class ChainProblemBlocks {
+ public:
+  ChainProblemBlocks(const KinematicModel& model, const ZeroConfiguration& zero, const LabelledMarkers& markers,
+                     const Eigen::VectorXd& theta_ref, const MarkerTrial& rom, int first, int last, Chain chain,
+                     const AxisEstimationOptions& options);
+  ~ChainProblemBlocks();
+
+  int num_frames() const;                          ///< frames collected, all sides
+  Chain frame_chain(int f) const;                  ///< the side of frame f
+  std::vector<std::string> frame_joints(int f) const;  ///< its mocap joints, in the order of the angles
+  bool parent_correction() const;                  ///< whether the parent's rotation is estimated
+  int frame_size() const;                          ///< a frame's parameters: n angles (+ 3)
+  int axis_size() const;                           ///< the axis parameters: 2 n
+  int num_markers(int f) const;                    ///< frame f's marker residual blocks (its visible markers)
+  int num_parent_markers(int f) const;             ///< frame f's parent markers seen
+  std::vector<double> axis_parameters() const;     ///< the values the problem holds
+  /// Puts frame f's parameters and the axis parameters into the problem (FrameAnglesBlock uses them).
+  void SetParameters(int f, const std::vector<double>& frame, const std::vector<double>& axis);
+
+  /// The residual of frame f's m-th visible marker (3): parameter blocks the frame's and the axes'.
+  std::unique_ptr<ceres::CostFunction> MarkerBlock(int f, int m);
+  /// The residuals of frame f's parent markers (3 each) against its parent correction: parameter
+  /// block the frame's. nullptr without the parent correction.
+  std::unique_ptr<ceres::CostFunction> ParentBlock(int f);
+  /// Frame f's marker residuals as the per-frame refit with the axes held (TinySolver) sees them: in
+  /// its variables phi (n), theta = mid + half sin(phi) between the widened limits, with the axes
+  /// and frame f's parent correction the problem holds.
+  std::unique_ptr<ceres::CostFunction> FrameAnglesBlock(int f);
+  /// The weak prior of the axis parameters: (a - a0) / sigma.
+  static std::unique_ptr<ceres::CostFunction> AxisPriorBlock(std::vector<double> a0, double sigma);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace detail
 
 }  // namespace mimic
