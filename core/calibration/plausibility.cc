@@ -76,7 +76,8 @@ ModelAssessment AssessModel(const PerformerModel& model, double noise, const Pla
   for (const auto& [name, value] : {std::pair{"side_difference", o.side_difference},
                                     {"segment_tolerance", o.segment_tolerance},
                                     {"hip_tolerance", o.hip_tolerance},
-                                    {"shoulder_tolerance", o.shoulder_tolerance}}) {
+                                    {"shoulder_tolerance", o.shoulder_tolerance},
+                                    {"spine_midline_tolerance", o.spine_midline_tolerance}}) {
     if (!(value > 0.0)) throw std::invalid_argument(std::string("plausibility: ") + name + " must be > 0");
   }
   if (!(o.noise_floor >= 0.0)) throw std::invalid_argument("plausibility: noise_floor must be >= 0");
@@ -205,6 +206,47 @@ ModelAssessment AssessModel(const PerformerModel& model, double noise, const Pla
         a.problems.push_back(Format("the left shoulder centre is %.3f m and the right %.3f m from the body's midline "
                                     "(midway between the shoulder markers): %.0f %% apart (more than %.0f %%)", left,
                                     right, 100.0 * RelativeDifference(left, right), 100.0 * o.side_difference));
+      }
+    }
+  }
+
+  // the spine's axes against the body's mid-sagittal plane: the waist's and the neck's roll (x) and
+  // yaw (z) axes run parallel to it and through the spine, which lies in it; each is measured from
+  // B's x-z plane (midway between the shoulder markers: the thorax's midline) and the waist's also
+  // from the pelvis's mid-plane (the lumbar spine stands on the sacrum; a trunk shifted sideways
+  // moves the two planes apart), the nearer counting, at the axis's point nearest the joint's
+  // centre (each of the group's axes fixes two of its coordinates)
+  const MidPlane pelvis_plane = PelvisMidPlane(zero, markers);
+  for (const char* group : {"waist", "neck"}) {
+    std::vector<int> joints;
+    for (const char* axis : {"_pitch", "_roll", "_yaw"}) {
+      const int j = model.kinematics.JointIndex(std::string(group) + axis);
+      if (j >= 0) joints.push_back(j);
+    }
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero(), count = Eigen::Vector3d::Zero();
+    for (int j : joints) {
+      for (int c : model.kinematics.joint(j).free_axes()) {
+        centre[c] += model.kinematics.joint(j).q_B[c];
+        count[c] += 1.0;
+      }
+    }
+    for (int c = 0; c < 3; ++c) centre[c] = count[c] > 0.0 ? centre[c] / count[c] : 0.0;
+    const bool waist = std::string(group) == "waist";
+    for (int j : joints) {
+      const Joint& joint = model.kinematics.joint(j);
+      if (joint.body_axis == 1) continue;  // the pitch axis crosses the plane
+      Eigen::Vector3d p = joint.q_B;
+      p[joint.body_axis] = centre[joint.body_axis];
+      const double from_B = std::abs(p.y());
+      const double from_pelvis = std::abs(pelvis_plane.normal.dot(p - pelvis_plane.point));
+      const double distance = waist ? std::min(from_B, from_pelvis) : from_B;
+      if (distance > o.spine_midline_tolerance) {
+        const std::string pelvis = waist ? Format(" and %.0f mm from the pelvis's mid-plane", from_pelvis * 1e3) : "";
+        a.problems.push_back(Format("the %s axis passes %.0f mm %s of the body's midline (B's x-z plane, midway between "
+                                    "the shoulder markers)%s: the spine's axes lie within %.0f mm of it (half a lumbar "
+                                    "vertebral body, Panjabi 1992, and a neutral coronal balance, SRS)",
+                                    joint.name.c_str(), from_B * 1e3, p.y() >= 0.0 ? "left" : "right", pelvis.c_str(),
+                                    o.spine_midline_tolerance * 1e3));
       }
     }
   }

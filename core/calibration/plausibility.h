@@ -1,8 +1,9 @@
 #pragma once
 /// Whether a calibrated performer model is a human body: each chain's fit against the marker noise,
 /// left against right, segment lengths against anthropometric tables, the hip and shoulder widths
-/// against what the markers show (sources and ranges in anthropometry.h and plausibility.cc), and
-/// the markers that dominate the residual.
+/// against what the markers show, the waist's and neck's axes against the body's midline (sources
+/// and ranges in anthropometry.h and PlausibilityOptions), and the markers that dominate the
+/// residual.
 
 #include <optional>
 #include <string>
@@ -37,6 +38,16 @@ struct PlausibilityOptions {
   /// The width between the shoulder centres may differ from that between the shoulder markers by
   /// this fraction (the glenohumeral centres lie beneath the acromia). > 0.
   double shoulder_tolerance = 0.20;
+  /// (m) how far the waist's and the neck's roll and yaw axes may pass from the body's midline
+  /// (the nearer of B's x-z plane, midway between the shoulder markers, and for the waist the
+  /// pelvis's mid-plane). The spine lies in the mid-sagittal plane and these axes run through its
+  /// vertebrae: half the width of a lumbar vertebral body, 25 mm (upper endplates 40-50 mm wide
+  /// from L1 to L5: Panjabi et al., "Human lumbar vertebrae: quantitative three-dimensional
+  /// anatomy", Spine 17 (1992) 299-306), plus 20 mm by which a normal standing spine may lean off
+  /// the midline (neutral coronal balance: the C7 plumb line within 2 cm of the central sacral
+  /// vertical line, the Scoliosis Research Society's criterion). The cervical vertebrae are
+  /// narrower (15-20 mm), so the neck is held to the lumbar figure with room to spare. > 0.
+  double spine_midline_tolerance = 0.045;
 };
 
 /// One chain's verdict.

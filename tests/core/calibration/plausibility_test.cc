@@ -3,6 +3,7 @@
 #include "core/calibration/plausibility.h"
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -76,6 +77,51 @@ TEST(Plausibility, ShoulderCentresAgainstTheShoulderMarkers) {
   const ModelAssessment a = AssessModel(m, 0.2 * kMm);
   EXPECT_TRUE(AnyContains(a.problems, "the shoulder width is", "between the shoulder markers")) << Join(a.problems);
   EXPECT_TRUE(AnyContains(a.problems, "the left shoulder centre is")) << Join(a.problems);
+}
+
+// HDM05's T-pose take calibrates with its waist_yaw axis 424 mm right of the midline (the trial
+// hardly turns the trunk): the spine's axes must lie near the mid-sagittal plane.
+TEST(Plausibility, SpineAxesOffTheMidlineAreNamedWithTheDistance) {
+  PerformerModel m = Performer();
+  MoveAxis(m, "waist_yaw", {0.0, -0.424, 0.0});
+  const double y = m.kinematics.joint(m.kinematics.JointIndex("waist_yaw")).q_B.y();
+  const ModelAssessment a = AssessModel(m, 0.2 * kMm);
+  EXPECT_FALSE(a.plausible());
+  char expected[80];
+  std::snprintf(expected, sizeof(expected), "the waist_yaw axis passes %.0f mm right of the body's midline", -y / kMm);
+  EXPECT_TRUE(AnyContains(a.problems, expected, "within 45 mm of it (half a lumbar vertebral body, Panjabi 1992"))
+      << Join(a.problems);
+  EXPECT_TRUE(AnyContains(a.problems, "the waist_yaw axis", "from the pelvis's mid-plane")) << Join(a.problems);
+  EXPECT_FALSE(AnyContains(a.problems, "waist_roll")) << Join(a.problems);
+  EXPECT_FALSE(AnyContains(a.problems, "neck_")) << Join(a.problems);
+  // the neck against B's x-z plane
+  PerformerModel neck = Performer();
+  MoveAxis(neck, "neck_roll", {0.0, 0.06, 0.0});
+  const ModelAssessment b = AssessModel(neck, 0.2 * kMm);
+  EXPECT_TRUE(AnyContains(b.problems, "the neck_roll axis passes", "mm left of the body's midline")) << Join(b.problems);
+  EXPECT_FALSE(AnyContains(b.problems, "neck_yaw")) << Join(b.problems);
+  // within the tolerance
+  PerformerModel near = Performer();
+  MoveAxis(near, "waist_roll", {0.0, 0.03, 0.0});
+  MoveAxis(near, "neck_yaw", {0.0, -0.03, 0.0});
+  EXPECT_TRUE(AssessModel(near, 0.2 * kMm).plausible()) << Join(AssessModel(near, 0.2 * kMm).problems);
+  EXPECT_THROW(AssessModel(near, kMm, PlausibilityOptions{.spine_midline_tolerance = 0.0}), std::invalid_argument);
+}
+
+// A pelvis 6 cm to the left of the shoulder markers' midpoint (the trunk shifted sideways): waist
+// axes at the pelvis's midline are on the body's midline, those 6 cm off it are not.
+TEST(Plausibility, TheWaistMayFollowThePelvissMidPlane) {
+  PerformerShape shape;
+  shape.pelvis_offset = {0.0, 0.06, 0.0};
+  PerformerModel m = MakeSyntheticPerformer(KinematicModel::Db(), shape);
+  for (const char* joint : {"waist_roll", "waist_yaw"}) MoveAxis(m, joint, {0.0, 0.06, 0.0});
+  const ModelAssessment a = AssessModel(m, 0.2 * kMm);
+  EXPECT_FALSE(AnyContains(a.problems, "waist_")) << Join(a.problems);
+  PerformerModel centred = Performer();
+  for (const char* joint : {"waist_roll", "waist_yaw"}) MoveAxis(centred, joint, {0.0, 0.06, 0.0});
+  const ModelAssessment b = AssessModel(centred, 0.2 * kMm);
+  EXPECT_TRUE(AnyContains(b.problems, "the waist_roll axis passes", "mm left of the body's midline")) << Join(b.problems);
+  EXPECT_TRUE(AnyContains(b.problems, "the waist_yaw axis passes", "mm left of the body's midline")) << Join(b.problems);
 }
 
 TEST(Plausibility, ChainVerdictsAgainstTheNoise) {
