@@ -130,6 +130,11 @@ TEST(Calibration, TwentyRandomPerformersFullRangeQuarterMillimetreNoise) {
       EXPECT_NE(c.convergence, ChainConvergence::kNotConverged) << "seed " << seed << " chain " << name;
       EXPECT_LT(c.rms_residual, 1.0 * kMm) << "seed " << seed << " chain " << name;
     }
+    // the waist's and neck's axes (up to 15 mm off their link origins) pass the midline check;
+    // the other checks find these performers' sides, +-10 % each, apart by design
+    for (const std::string& p : AssessModel(est, so.noise_sigma).problems) {
+      EXPECT_EQ(p.find(" axis passes "), std::string::npos) << "seed " << seed << ": " << p;
+    }
     if (a.axis > worst_axis) worst_axis = a.axis, worst_axis_seed = seed;
     if (a.joint_rms > worst_joint) worst_joint = a.joint_rms, worst_joint_seed = seed;
   }
