@@ -45,8 +45,9 @@ struct PlausibilityOptions {
   /// from L1 to L5: Panjabi et al., "Human lumbar vertebrae: quantitative three-dimensional
   /// anatomy", Spine 17 (1992) 299-306), plus 20 mm by which a normal standing spine may lean off
   /// the midline (neutral coronal balance: the C7 plumb line within 2 cm of the central sacral
-  /// vertical line, the Scoliosis Research Society's criterion). The cervical vertebrae are
-  /// narrower (15-20 mm), so the neck is held to the lumbar figure with room to spare. > 0.
+  /// vertical line, the Scoliosis Research Society's criterion). The cervical vertebral bodies are
+  /// narrower (15-20 mm wide from C3 to C7: Panjabi et al., "Cervical human vertebrae", Spine 16
+  /// (1991) 861-869), so the neck is held to the lumbar figure with room to spare. > 0.
   double spine_midline_tolerance = 0.045;
 };
 
