@@ -380,13 +380,18 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
   };
   // the cost (rad^2) of those states: the tracking error and the penalties of the states beyond a
   // limit (a piecewise quadratic, convex in w)
-  auto cost_of = [&](const std::array<double, kMaxSteps>& qs, const std::array<double, kMaxSteps>& vs) {
+  // (and which of them are beyond a limit, bit m: point m, into pattern_q / pattern_v)
+  auto cost_of = [&](const std::array<double, kMaxSteps>& qs, const std::array<double, kMaxSteps>& vs,
+                     uint32_t& pattern_q, uint32_t& pattern_v) {
     double cost = 0.0;
+    pattern_q = pattern_v = 0;
     for (int m = 0; m < np; ++m) {
       const double e = qs[m] - x_[point_[m]];
       const double over_q = qs[m] > hi ? qs[m] - hi : qs[m] < lo ? qs[m] - lo : 0.0;
       const double over_v = vs[m] > vmax ? vs[m] - vmax : vs[m] < -vmax ? vs[m] + vmax : 0.0;
       cost += 0.5 * weight_[m] * (e * e + mu_q * over_q * over_q + mu_v * over_v * over_v);
+      if (over_q != 0.0) pattern_q |= 1u << m;
+      if (over_v != 0.0) pattern_v |= 1u << m;
     }
     return cost;
   };
@@ -410,7 +415,8 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
   };
   // projected Newton with backtracking: every accepted step lowers the cost
   states(u, qu, vu);
-  double cost = cost_of(qu, vu);
+  uint32_t trial_q = 0, trial_v = 0;
+  double cost = cost_of(qu, vu, trial_q, trial_v);
   gradient(qu, vu);
   for (int it = 0; it < newton_iterations_; ++it) {
     ++plan_iterations_;
@@ -457,7 +463,7 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
       dv[m] = F_[point_[m]].dot(delta);
     }
     double alpha = 1.0, trial_cost = cost;
-    bool accepted = false;
+    bool accepted = false, exact = false;
     for (int halving = 0; halving < 6 && !accepted; ++halving, alpha *= 0.5) {
       bool clamped = false;
       for (int c = 0; c < kMaxBlocks; ++c) {
@@ -473,8 +479,9 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
           vt[m] = vu[m] + alpha * dv[m];
         }
       }
-      trial_cost = cost_of(qt, vt);
+      trial_cost = cost_of(qt, vt, trial_q, trial_v);
       accepted = trial_cost < cost;
+      exact = accepted && halving == 0 && !clamped;
     }
     if (!accepted) break;
     double change = 0.0;
@@ -484,6 +491,10 @@ double JointLimiter::Track(int j, int64_t index, double dt, bool& planned) {
     cost = trial_cost;
     // settled, or the budget spent: the derivatives at u are not needed
     if (change <= kPlanTolerance * ubound || previous - cost <= 1e-9 * previous || it + 1 == newton_iterations_) break;
+    // a full step within the bounds, onto a point whose states are beyond the same limits as the
+    // step's Hessian assumed: the cost is that one quadratic there (its Hessian exact), the step
+    // went to its minimum, and with no block held at a bound that is the plan's optimum (convex)
+    if (exact && fixed == 0 && trial_q == f.beyond_q && trial_v == f.beyond_v) break;
     qu = qt;
     vu = vt;
     gradient(qu, vu);

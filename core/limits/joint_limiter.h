@@ -85,10 +85,10 @@ struct JointLimiterConfig {
   /// The planned tracker's budget: projected Newton steps per joint and step, [0, 16]; 0 = by the
   /// mode, JointLimiter::kLiveIterations live (preview 0), kPreviewIterations with preview. Fewer
   /// steps cost less per step in the worst frames (about linearly) and leave the plans less
-  /// converged. Offline the commands are then about as near the performer, but through the plant
-  /// (playout, PD) DB follows the less converged commands clearly less closely, live as with
-  /// preview: the default keeps the steps that keep DB nearest, and a smaller budget is the
-  /// option for a host that needs the cheaper step. The figures: tests/bench/fidelity.sh
+  /// converged. Live, the default is the budget whose worst steps stay within the live path's
+  /// per-frame budget (50 us p99); 4 steps bring DB a little nearer the performer through the
+  /// plant (playout, PD) at a higher cost, the option for a host that has the time. With
+  /// preview, latency matters less and the default is 4. The figures: tests/bench/fidelity.sh
   /// (MIMIC_BENCH_LIMITER_ARGS "--plan-iterations N") and tests/bench/limiter_offline.sh for the
   /// fidelity, tests/bench/limiter_benchmark.cc (its plan_iterations argument) for the cost.
   int plan_iterations = 0;
@@ -112,7 +112,7 @@ class JointLimiter {
   static constexpr int kMaxBlocks = 8;
   static constexpr int kMaxFit = 32;
   /// The planned tracker's budget when JointLimiterConfig::plan_iterations is 0 (its comment).
-  static constexpr int kLiveIterations = 4;
+  static constexpr int kLiveIterations = 2;
   static constexpr int kPreviewIterations = 4;
 
   /// The limits are DB's: joint lower/upper, velocity and acceleration (0 = no acceleration limit).
