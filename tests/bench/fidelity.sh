@@ -57,7 +57,7 @@ model_for() {
     local rc=$?
     if [ $rc -eq 4 ]; then
       # judged implausible (exit 4): the bench still measures the pipeline on it, and says so
-      echo "  $name: mimic-calibrate judged the model implausible ($(grep -m1 -i "implausible\|apart\|off " "$cache/$name-calibration.txt" | cut -c1-120)); measuring with --allow-implausible" >&2
+      echo "  $name: mimic-calibrate judged the model implausible ($(sed -n '/the model is implausible/{n;s/^ *- //p;q}' "$cache/$name-calibration.txt" | cut -c1-110)...); measuring with --allow-implausible" >&2
       "$bin/mimic-calibrate" --markerset cmu --zero "$trial" --pose "$pose" --rom "$trial" --symmetric --robust 15 \
         --allow-implausible --out "$model" >"$cache/$name-calibration.txt" 2>&1
       rc=$?
