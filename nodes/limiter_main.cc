@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "core/kinematics/kinematic_model.h"
 #include "nodes/limiter_node.h"
@@ -43,8 +44,10 @@ int main(int argc, char** argv) {
                "braking tracker, which passes a stream already inside DB's limits and braking envelope unchanged\n"
                "(mimic-feasible --from-rest --braking)", 0.0, 1.0);
   flags.Int("plan-iterations", &config.limiter.plan_iterations,
-            "the tracker's Newton steps per joint and pose; 0 = the default (4; fewer make a step cheaper "
-            "and DB follow less closely)",
+            "the tracker's Newton steps per joint and pose; 0 = the default (" +
+                std::to_string(JointLimiter::kLiveIterations) + " live, " +
+                std::to_string(JointLimiter::kPreviewIterations) +
+                " with --preview; more bring DB a little nearer at a higher cost per pose)",
             0, 16);
   flags.Bool("collision-guard", &config.collision_guard,
              "keep the commanded posture out of self-contact (brake the chains that would touch)");

@@ -35,7 +35,7 @@ The limiter starts where the performer starts (as a plant standing in the first 
   --prediction-window S  the past the prediction fits (default: the limiter's; 0 = no prediction)
   --prediction-span S  how far the fitted acceleration is extrapolated (default: the limiter's)
   --plan-iterations N  the planned tracker's Newton steps per joint and step, 0-16 (default 0: the
-                       limiter's, 4)
+                       limiter's, 2 live, 4 with preview)
   --collision-guard B  true|false (default false, as mimic-limiter)
   --transitions B      true|false (default true, as mimic-limiter)
   --per-joint          print every joint's figures (default: the five worst)
