@@ -2,7 +2,11 @@
 // measured joint angles against the ik's body poses on the capture clock, RMS and max per mocap joint
 // and overall at lag 0 and at the best constant lag, the lag, and the marker error of the robot's
 // posture (DESIGN section 10). --joints-out writes the performer's stream as a joint trajectory CSV
-// (mimic-convert's format) for the offline bound (mimic-feasible).
+// (mimic-convert's format) for the offline bound (mimic-feasible). For a `--joints` playback of a
+// trajectory made from a performer's (mimic-feasible's optimum), --performer and --played compare
+// the robot with the performer's own trajectory instead, and give the played one's distance from it
+// over the same frames (tools/record_fidelity.h, PlaybackPerformer).
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -10,6 +14,8 @@
 #include "core/fidelity/fidelity.h"
 #include "core/kinematics/kinematic_model.h"
 #include "nodes/flags.h"
+#include "nodes/joint_playback.h"
+#include "sim/planning/joint_clip.h"
 #include "tools/record_fidelity.h"
 
 namespace mn = mimic::nodes;
@@ -24,10 +30,16 @@ struct FidelityConfig {
   std::string joints_out;  ///< joint trajectory CSV of the performer's stream; empty: none
   std::string table;       ///< per-joint CSV (deg); empty: none
   bool per_joint = false;  ///< print every joint
+  std::string performer;   ///< a --joints playback: the performer's trajectory CSV; empty: none
+  std::string played;      ///< and the trajectory CSV that was played
+  double lead_in = mimic::nodes::JointPlaybackConfig{}.lead_in;  ///< the playback's lead-in, s
   mimic::FidelityOptions options;
 
   void Validate() const {
     if (in.empty()) throw std::invalid_argument("--in: the recording is required");
+    if (performer.empty() != played.empty()) {
+      throw std::invalid_argument("--performer and --played go together (a --joints playback of --played, made from --performer)");
+    }
     options.Validate();
   }
 };
@@ -52,7 +64,31 @@ void WriteTable(const mimic::FidelityReport& r, const std::string& path) {
 
 int Run(const FidelityConfig& config) {
   const mimic::KinematicModel db = mimic::KinematicModel::Db();
-  const mt::RecordedFidelityInput in = mt::ReadFidelityInput(config.in, db.num_joints());
+  // a --joints playback: the performer's frames stand in for the played ones (same frames, same times)
+  std::optional<mn::JointPlaybackCore> playback;
+  mimic::JointClip performer;
+  if (!config.played.empty()) {
+    mn::JointPlaybackConfig pc;
+    pc.joints = config.played;
+    pc.lead_in = config.lead_in;
+    playback.emplace(db, pc);
+    performer = mimic::ReadJointClipCsv(config.performer, db);
+    const mimic::JointClip& clip = playback->clip();
+    if (performer.num_frames() != clip.num_frames()) {
+      throw std::runtime_error(config.performer + ": " + std::to_string(performer.num_frames()) + " frames, " +
+                               config.played + " " + std::to_string(clip.num_frames()) +
+                               ": --played must be made from --performer, frame for frame");
+    }
+    for (int i = 0; i < clip.num_frames(); ++i) {
+      if (std::abs(performer.time[i] - clip.time[i]) > 1e-6) {
+        throw std::runtime_error(config.performer + " frame " + std::to_string(performer.frame[i]) + ": time " +
+                                 std::to_string(performer.time[i]) + " s, " + config.played + " " +
+                                 std::to_string(clip.time[i]) + " s: not the same frames");
+      }
+    }
+  }
+  const mt::RecordedFidelityInput in =
+      mt::ReadFidelityInput(config.in, db.num_joints(), {playback ? &*playback : nullptr, &performer});
   const std::optional<mimic::PerformerModel> model = mt::FidelityModel(in, config.model);
   const mt::RecordedFidelity f = mt::AnalyseFidelity(db, in, model, config.options);
 
@@ -62,7 +98,27 @@ int Run(const FidelityConfig& config) {
               static_cast<long long>(in.poses), static_cast<long long>(in.poses_failed),
               static_cast<long long>(in.poses_non_finite), static_cast<long long>(in.poses_wrong_size),
               static_cast<long long>(in.plant_states), static_cast<long long>(in.plant_lead_in));
+  if (playback) {
+    std::printf("  a --joints playback of %s (lead-in %.2f s, %lld poses left out): the robot against the "
+                "performer's %s\n",
+                config.played.c_str(), config.lead_in, static_cast<long long>(in.poses_lead_in),
+                config.performer.c_str());
+  }
   for (const std::string& line : mt::RecordedFidelityText(f)) std::printf("  %s\n", line.c_str());
+  if (playback) {
+    // the played trajectory against the performer over the robot's compared span: the offline
+    // bound over the same frames, when the played one is mimic-feasible's optimum
+    mimic::FidelityOptions same = config.options;
+    same.lag_max = 0.0;
+    const mimic::FidelityReport bound = mimic::CompareJointSeries(db, in.performer, in.played, mimic::MocapJoints(db), same);
+    std::printf("  the played trajectory against the performer over the recorded poses: RMS %.3f deg, max %.2f deg "
+                "(%lld poses)\n",
+                bound.at_zero.overall.rms * kDeg, bound.at_zero.overall.max * kDeg,
+                static_cast<long long>(bound.compared));
+    std::printf("  robot / played: %.2f at lag 0, %.2f at the best lag\n",
+                f.joints.at_zero.overall.rms / bound.at_zero.overall.rms,
+                f.joints.at_best.overall.rms / bound.at_zero.overall.rms);
+  }
   if (config.per_joint) {
     std::printf("  %-18s %9s %9s %9s %9s   (deg)\n", "joint", "RMS lag0", "max lag0", "RMS best", "max best");
     for (size_t i = 0; i < f.joints.joints.size(); ++i) {
@@ -105,6 +161,13 @@ int main(int argc, char** argv) {
                "write the performer's stream as a joint trajectory CSV (mimic-convert's format), uniform in time");
   flags.String("table", &config.table, "write the per-joint figures as CSV (deg)");
   flags.Bool("per-joint", &config.per_joint, "print every joint's figures");
+  flags.String("performer", &config.performer,
+               "a --joints playback: the performer's joint trajectory CSV to compare the robot with, in place of "
+               "the poses played (with --played)");
+  flags.String("played", &config.played,
+               "the joint trajectory CSV that mimic-replayer --joints played, made from --performer frame for "
+               "frame (e.g. mimic-feasible's optimum)");
+  flags.Double("lead-in", &config.lead_in, "the playback's lead-in, s (mimic-replayer --lead-in)", 0, 60);
   try {
     if (flags.Parse(argc, argv) == mn::Flags::kHelp) return 0;
     config.Validate();

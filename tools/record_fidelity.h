@@ -23,6 +23,7 @@
 #include "core/fidelity/fidelity.h"
 #include "core/fidelity/marker_error.h"
 #include "core/model/performer_model.h"
+#include "nodes/joint_playback.h"
 #include "tools/record_format.h"
 #include "tools/record_topics.h"
 
@@ -39,8 +40,12 @@ struct RecordedFidelityInput {
     Eigen::Vector3d r = Eigen::Vector3d::Zero(), p = Eigen::Vector3d::Zero();
   };
   std::map<int64_t, Root> roots;  ///< the ik's root pose by capture_ns (for the joints CSV)
+  /// With a PlaybackPerformer: the body poses' own angles (the trajectory that was played), at
+  /// the same instants as `performer`; else empty.
+  JointSeries played;
   // counts
   int64_t poses = 0, poses_failed = 0, poses_non_finite = 0, poses_wrong_size = 0;
+  int64_t poses_lead_in = 0;  ///< with a PlaybackPerformer: the playback's lead-in poses, left out
   int64_t plant_states = 0, plant_lead_in = 0, plant_non_finite = 0;
   int64_t marker_frames = 0;
   uint64_t ignored_bytes = 0;
@@ -52,14 +57,25 @@ inline double Missing(double v) { return v < mimic_msgs::msg::MISSING_BELOW ? st
 
 }  // namespace record_fidelity_detail
 
+/// A recording of a `--joints` playback (mimic-replayer --joints, nodes/joint_playback.h) of a
+/// trajectory made from a performer's (e.g. mimic-feasible's optimum of it): the robot is then
+/// compared with the performer's own trajectory. Body pose k showed the played clip's frame
+/// playback.ClipFrame(k) (its lead-in poses, k < lead_in_frames(), are left out); the performer's
+/// frame of the same index stands in for its angles, at its capture instant.
+struct PlaybackPerformer {
+  const nodes::JointPlaybackCore* playback = nullptr;  ///< the playback as it was configured
+  const JointClip* performer = nullptr;                ///< the same frames as the played clip
+};
+
 /// Reads `path`. `num_joints`: DB's joints (30). Throws RecordingError for a file that is not a
 /// recording and FidelityError when it lacks body poses or plant states.
-inline RecordedFidelityInput ReadFidelityInput(const std::string& path, int num_joints) {
+inline RecordedFidelityInput ReadFidelityInput(const std::string& path, int num_joints,
+                                               const PlaybackPerformer& playback = {}) {
   namespace rec = recording;
   namespace msg = mimic_msgs::msg;
   rec::RecordingReader reader(path);
   RecordedFidelityInput in;
-  JointSeriesBuilder performer(num_joints), robot(num_joints);
+  JointSeriesBuilder performer(num_joints), robot(num_joints), played(num_joints);
   std::map<uint16_t, std::string> channels;  // id -> type name, of the current session
   CdrCodec<nodes::BodyPoseTopic> pose_codec;
   CdrCodec<nodes::PlantStateTopic> plant_codec;
@@ -110,8 +126,18 @@ inline RecordedFidelityInput ReadFidelityInput(const std::string& path, int num_
           ++in.poses_wrong_size;
           continue;
         }
+        std::span<const double> angles(pose->joint_angles().data(), num_joints);
+        if (playback.playback != nullptr) {
+          const int64_t k = static_cast<int64_t>(pose->source_seq());
+          if (k < playback.playback->lead_in_frames()) {
+            ++in.poses_lead_in;
+            continue;
+          }
+          played.Add(pose->stamps().capture_ns(), angles);
+          angles = std::span<const double>(playback.performer->theta[playback.playback->ClipFrame(k)].data(), num_joints);
+        }
         const int64_t non_finite = performer.non_finite();
-        performer.Add(pose->stamps().capture_ns(), std::span<const double>(pose->joint_angles().data(), num_joints));
+        performer.Add(pose->stamps().capture_ns(), angles);
         if (performer.non_finite() > non_finite) {
           ++in.poses_non_finite;
           continue;
@@ -163,6 +189,7 @@ inline RecordedFidelityInput ReadFidelityInput(const std::string& path, int num_
   in.ignored_bytes = reader.ignored_bytes();
   in.performer = performer.Build();
   in.robot = robot.Build();
+  if (playback.playback != nullptr) in.played = played.Build();
   if (in.performer.size() < 2) {
     throw FidelityError(path + ": " + std::to_string(in.performer.size()) +
                         " usable body poses (mimic/body_pose): record the ik's output (mimic-record --topics all)");

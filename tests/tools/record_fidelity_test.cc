@@ -2,7 +2,7 @@
 // codec and no DDS: the robot follows the performer 25 ms late, after a lead-in that is not compared;
 // failed poses are left out; marker frames are matched to their poses, so the marker error of a robot
 // posture that is the performer's is the ik's own; the performer's stream is written as a uniform
-// joint trajectory CSV.
+// joint trajectory CSV; a --joints playback is compared with the performer it was made from.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +11,8 @@
 
 #include "core/kinematics/forward_kinematics.h"
 #include "core/synthetic/synthetic_performer.h"
+#include "nodes/joint_playback.h"
+#include "sim/planning/joint_clip.h"
 #include "tools/record_fidelity.h"
 
 namespace mimic::tools {
@@ -174,6 +176,54 @@ TEST_F(RecordFidelityTest, TheRecordingGivesTheDelayAndTheMarkerErrorOfThePostur
     ++n;
   }
   EXPECT_EQ(n, static_cast<int>((f.joints.last_ns - f.joints.first_ns) / (10 * kMs)) + 1);
+}
+
+TEST_F(RecordFidelityTest, APlaybackIsComparedWithThePerformerItWasMadeFrom) {
+  WriteRecording();
+  // the recording as a --joints playback with a 1 s lead-in (poses 0-99 at 100 Hz): pose k showed
+  // frame k - 100 of `played`, which holds the poses' angles; the performer's trajectory is the
+  // played one with every mocap joint 0.01 rad off
+  constexpr int kLead = 100;
+  constexpr double kOff = 0.01;
+  auto write_csv = [&](const std::string& path, double off) {
+    std::ofstream out(path);
+    out << "frame,time,rx,ry,rz,dx,dy,dz";
+    for (int j = 0; j < db_.num_joints(); ++j) out << "," << db_.joint(j).name;
+    out << "\n";
+    out.precision(17);
+    for (int k = kLead; k < 800; ++k) {
+      const Eigen::VectorXd q = Angles((kT0 + k * 10 * kMs) * 1e-9);
+      out << k - kLead << "," << (k - kLead) * 0.01 << ",0,0,0.4,0.2,0.1,1.3";
+      for (int j = 0; j < db_.num_joints(); ++j) out << "," << q[j] + (db_.joint(j).mocap ? off : 0.0);
+      out << "\n";
+    }
+  };
+  nodes::JointPlaybackConfig pc;
+  pc.joints = (dir_ / "played.csv").string();
+  pc.lead_in = 1.0;
+  write_csv(pc.joints, 0.0);
+  write_csv((dir_ / "performer.csv").string(), kOff);
+  const nodes::JointPlaybackCore playback(db_, pc);
+  ASSERT_EQ(playback.lead_in_frames(), kLead);
+  const JointClip performer = ReadJointClipCsv((dir_ / "performer.csv").string(), db_);
+
+  const RecordedFidelityInput in = ReadFidelityInput(path_, db_.num_joints(), {&playback, &performer});
+  EXPECT_EQ(in.poses_failed, 16);
+  EXPECT_EQ(in.poses_lead_in, kLead - 2);  // poses 7 and 57 failed
+  EXPECT_EQ(in.performer.size(), 800 - kLead - 14);
+  EXPECT_EQ(in.played.size(), in.performer.size());
+  // the played poses against the performer: the offset, exactly
+  FidelityOptions same;
+  same.lag_max = 0.0;
+  const FidelityReport bound = CompareJointSeries(db_, in.performer, in.played, MocapJoints(db_), same);
+  EXPECT_NEAR(bound.at_zero.overall.rms, kOff, 1e-9);
+  // the robot followed the played poses 25 ms late: against the performer, the offset at that lag
+  const RecordedFidelity f = AnalyseFidelity(db_, in, std::nullopt, FidelityOptions{});
+  EXPECT_NEAR(f.joints.at_best.lag, 0.025, 3e-4);
+  EXPECT_NEAR(f.joints.at_best.overall.rms, kOff, 1e-3);
+  // without the playback the same recording compares the robot with the poses it was given
+  const RecordedFidelity plain = AnalyseFidelity(db_, ReadFidelityInput(path_, db_.num_joints()), std::nullopt, FidelityOptions{});
+  EXPECT_LT(plain.joints.at_best.overall.rms, 1e-3);
 }
 
 TEST_F(RecordFidelityTest, ARecordingWithoutPlantStatesIsAnErrorSayingSo) {
