@@ -152,7 +152,10 @@ const IkResult& MotionEstimator::Estimate(const IkFrameInfo& info,
                              : 0.0;
     continuity_->Apply(x_previous_.data(), carry);
   }
-  if (has_estimate_ && options_.continuity_step > 0.0 && rms_average_ > 0.0) {
+  const bool walk_prior = has_estimate_ && options_.continuity_step > 0.0 && rms_average_ > 0.0;
+  // the previous estimate is not the previous frame's: a gap, or frames that failed since
+  const bool after_gap = has_estimate_ && reason != IkReinitReason::kNone;
+  if (walk_prior) {
     const double s = rms_average_ / options_.continuity_step;
     for (int e = 0; e < residual_->num_estimated(); ++e) {
       if (residual_->observed(e)) residual_->SetPrior(e, s, x_previous_[6 + e]);
@@ -208,6 +211,27 @@ const IkResult& MotionEstimator::Estimate(const IkFrameInfo& info,
       reinitialised = true;
     }
     rms = ResidualStatistics(x_, &median, &max);
+    // after a gap (or failed frames) the random-walk prior pulls toward the frame before it, which the joints may have
+    // left while their markers were hidden: it has led the solve into its basin, and the solve is
+    // taken again from there without it, so that those joints land where the markers put them
+    // instead of creeping there over the next frames (a flip in all but name). Kept when the
+    // markers fit it no worse.
+    if (after_gap && walk_prior) {
+      for (int e = 0; e < residual_->num_estimated(); ++e) {
+        if (residual_->observed(e)) residual_->SetPrior(e, 0.0, 0.0);
+      }
+      x_warm_ = x_;
+      const FrameSolveSummary free = solver_->Solve(x_warm_.data());
+      result_.iterations += free.iterations;
+      double free_median = 0.0, free_max = 0.0;
+      const double free_rms = ResidualStatistics(x_warm_, &free_median, &free_max);
+      if (free_rms <= rms) {
+        x_ = x_warm_;
+        rms = free_rms;
+        median = free_median;
+        max = free_max;
+      }
+    }
   }
 
   // wrap the rotation vector to |r| <= pi (the same rotation)

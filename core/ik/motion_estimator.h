@@ -44,6 +44,10 @@
 ///    (theta - theta_previous), rms the running RMS residual: where a poorly fitting model leaves a
 ///    flat valley (e.g. waist roll against the hip abductions of a turned-out stance), the solution
 ///    moves along it by steps, not by a jump; with a good fit (rms of the noise) it costs nothing.
+///    After a gap or failed frames the previous estimate is not the previous frame's: the solve with
+///    that prior is taken again without it (kept when the markers fit it no worse), so joints that
+///    moved while their markers were hidden land where the markers put them at once instead of
+///    creeping there over the next frames.
 /// 5. The root rotation vector is wrapped to |r| <= pi after every solve.
 /// 6. Flips (flip_detector.h): every solved frame is compared with the previous solved frame;
 ///    IkResult::flipped names the joints that jumped while their markers stayed, IkStats::flips

@@ -202,6 +202,38 @@ TEST_F(MotionEstimatorTest, ReinitialisesAfterALongGap) {
   EXPECT_EQ(est.stats().reinit_gap, 1);
 }
 
+TEST_F(MotionEstimatorTest, AfterAGapTheJointsLandWhereTheMarkersPutThemNotNearTheFrameBeforeIt) {
+  // a poorly fitting model (15 mm of marker noise: the random-walk prior, rms / continuity_step, is
+  // then strong) and a 0.5 s gap over which the joints move on: the first frame after it is solved
+  // as well as its noise allows, not pulled back toward the frame before the gap
+  ik_test::TrialOptions o;
+  o.noise = 15e-3;
+  o.occlusion = 0.0;
+  const ik_test::Trial noisy = ik_test::MakeTrial(model(), o);
+  IkOptions options;
+  options.max_rms_residual = 0.2;
+  MotionEstimator est(model(), noisy.markers, options);
+  RunFrames(est, noisy, 0, 201);
+  const IkResult& r = est.Estimate(Info(noisy, 261), noisy.frames[261]);
+  EXPECT_EQ(r.reinit_reason, IkReinitReason::kGap);
+  // how far the solution lies back toward the frame before the gap: the share of the way from the
+  // truth to that frame, along the line between them (0: not pulled back at all)
+  const Eigen::VectorXd& truth = noisy.theta[261];
+  const Eigen::VectorXd& before = noisy.theta[200];
+  double along = 0.0, span = 0.0;
+  for (int j = 0; j < model().num_joints(); ++j) {
+    if (!model().joint(j).mocap) continue;
+    along += (r.theta[j] - truth[j]) * (before[j] - truth[j]);
+    span += (before[j] - truth[j]) * (before[j] - truth[j]);
+  }
+  const double back = along / span;
+  std::printf("moved over the gap %.2f deg RMS; after it %.2f deg off, %.3f of the way back\n",
+              ik_test::JointRmsError(model(), truth, before) / kDeg, ik_test::JointRmsError(model(), truth, r.theta) / kDeg,
+              back);
+  ASSERT_GT(ik_test::JointRmsError(model(), truth, before), 10.0 * kDeg);
+  EXPECT_LT(std::abs(back), 0.06);  // the prior toward the frame before the gap: 0.175
+}
+
 TEST_F(MotionEstimatorTest, ShortGapsAreBridgedByTheWarmStart) {
   MotionEstimator est(model(), trial().markers);  // max_gap_frames 10
   RunFrames(est, trial(), 0, 100);
