@@ -133,7 +133,6 @@ inline RecordedFidelityInput ReadFidelityInput(const std::string& path, int num_
             ++in.poses_lead_in;
             continue;
           }
-          played.Add(pose->stamps().capture_ns(), angles);
           angles = std::span<const double>(playback.performer->theta[playback.playback->ClipFrame(k)].data(), num_joints);
         }
         const int64_t non_finite = performer.non_finite();
@@ -141,6 +140,10 @@ inline RecordedFidelityInput ReadFidelityInput(const std::string& path, int num_
         if (performer.non_finite() > non_finite) {
           ++in.poses_non_finite;
           continue;
+        }
+        // the pose's own angles beside the performer's, at the same instants
+        if (playback.playback != nullptr) {
+          played.Add(pose->stamps().capture_ns(), std::span<const double>(pose->joint_angles().data(), num_joints));
         }
         PoseFrame& f = pose_frames[pose->stamps().capture_ns()];
         f.capture_ns = pose->stamps().capture_ns();

@@ -211,11 +211,11 @@ const IkResult& MotionEstimator::Estimate(const IkFrameInfo& info,
       reinitialised = true;
     }
     rms = ResidualStatistics(x_, &median, &max);
-    // after a gap (or failed frames) the random-walk prior pulls toward the frame before it, which the joints may have
-    // left while their markers were hidden: it has led the solve into its basin, and the solve is
-    // taken again from there without it, so that those joints land where the markers put them
-    // instead of creeping there over the next frames (a flip in all but name). Kept when the
-    // markers fit it no worse.
+    // after a gap (or failed frames) the random-walk prior pulls toward the frame before it, which
+    // the joints may have left while their markers were hidden: it has led the solve into its
+    // basin, and the solve is taken again from there without it, so that those joints land where
+    // the markers put them instead of creeping there over the next frames (a flip in all but
+    // name). Kept when the markers fit it no worse.
     if (after_gap && walk_prior) {
       for (int e = 0; e < residual_->num_estimated(); ++e) {
         if (residual_->observed(e)) residual_->SetPrior(e, 0.0, 0.0);
